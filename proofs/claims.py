@@ -1,0 +1,54 @@
+"""The record every verification claim produces (consumed by `argus-kernel verify` and the evidence bundle)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+Status = Literal["PROVED", "REFUTED", "UNKNOWN", "EVIDENCED"]
+
+__all__ = ["ClaimResult", "SmtQuery", "Status"]
+
+
+@dataclass
+class SmtQuery:
+    """One solver query, kept for the evidence bundle (SMT-LIB 2 text and the answer)."""
+
+    name: str
+    result: str  # "unsat" | "sat" | "unknown"
+    seconds: float
+    smt2: str = ""
+
+
+@dataclass
+class ClaimResult:
+    """The outcome of one requirement-level claim (SPEC §2, §5 ids: G1…G8, F-a, F-b, F-c.*, F-d).
+
+    `expected` is the status the project expects; `holds` is True when the outcome matches it (a claim
+    whose expected outcome is a refutation holds when it is REFUTED with a counterexample).
+    """
+
+    id: str
+    statement: str
+    status: Status
+    expected: Status
+    seconds: float
+    bound: str
+    assumptions: list[str]
+    method: str = ""
+    counterexamples: list[dict[str, Any]] = field(default_factory=list)
+    details: list[str] = field(default_factory=list)
+    queries: list[SmtQuery] = field(default_factory=list)
+    artifacts: list[str] = field(default_factory=list)
+
+    @property
+    def holds(self) -> bool:
+        return self.status == self.expected
+
+    def to_json(self, *, with_smt2: bool = False) -> dict[str, Any]:
+        d = asdict(self)
+        d["holds"] = self.holds
+        d["queries"] = [
+            {k: v for k, v in asdict(q).items() if with_smt2 or k != "smt2"} for q in self.queries
+        ]
+        return d
