@@ -45,7 +45,7 @@ class GateSnapshot(NamedTuple):
     mitigating: bool
     bc: tuple[bool, ...]
     bs: tuple[bool, ...]
-    index: int
+    ring_index: int
     count_c: int
     count_s: int
     stall_run: int
@@ -170,17 +170,20 @@ class TakeoverGate:
     def snapshot(self) -> GateSnapshot:
         """The complete state; `TakeoverGate.restore(s)` continues identically (G8).
 
-        Every slot of the gate is in `STATE_SLOTS`, in `GateSnapshot` field order; the G8 proof checks that
-        `step` reads and writes nothing else.
+        Every slot of the gate is in `STATE_SLOTS`, in `GateSnapshot` field order (a test checks the
+        correspondence); the G8 proof checks that `step` reads and writes nothing else.
         """
-        return GateSnapshot(*(tuple(v) if isinstance(v, list) else v for v in map(self.__getattribute__, STATE_SLOTS)))
+        return GateSnapshot(
+            self._M, self._N, self._R, self._l, self._mit, tuple(self._bc), tuple(self._bs),
+            self._i, self._nc, self._ns, self._run, self._clean,
+        )
 
     @classmethod
     def restore(cls, snapshot: GateSnapshot) -> TakeoverGate:
         """A gate in exactly the state of `snapshot`; rejects snapshots that violate the gate invariants."""
         gate = cls(snapshot.M, snapshot.N, snapshot.R, snapshot.l)
         M = snapshot.M
-        if len(snapshot.bc) != M or len(snapshot.bs) != M or not 0 <= snapshot.index < M:
+        if len(snapshot.bc) != M or len(snapshot.bs) != M or not 0 <= snapshot.ring_index < M:
             raise ValueError("GateSnapshot: buffer lengths must equal M and 0 ≤ index < M")
         if snapshot.count_c != sum(snapshot.bc) or snapshot.count_s != sum(snapshot.bs):
             raise ValueError("GateSnapshot: running counts must equal the number of ones in Bc, Bs")

@@ -21,6 +21,8 @@ How (see docs/proofs.md):
 from __future__ import annotations
 
 import ast
+import multiprocessing
+import os
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -31,12 +33,18 @@ import z3
 from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import STATE_SLOTS, TakeoverGate
-from properties.gate_reference import ReferenceGate, trace_violations
 from proofs.claims import ClaimResult, SmtQuery
 from proofs.translate import method_source, translate
+from properties.gate_reference import ReferenceGate, trace_violations
 
 __all__ = [
-    "CLAIMS", "M_MAX", "MUTANTS", "GateCode", "Mutant", "bmc_counterexample", "run_gate_claims",
+    "CLAIMS",
+    "MUTANTS",
+    "M_MAX",
+    "GateCode",
+    "Mutant",
+    "bmc_counterexample",
+    "run_gate_claims",
     "shipped_code",
 ]
 
@@ -546,24 +554,47 @@ _ASSUMPTIONS = [
 ]
 
 
+def _prove_size_job(job: tuple[GateCode, int, bool, int]) -> tuple[int, _SizeResult, list[SmtQuery]]:
+    code, M, keep_smt2, timeout_ms = job
+    queries: list[SmtQuery] = []
+    return M, _prove_size(code, M, keep_smt2, queries, timeout_ms), queries
+
+
 def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: int = 60_000,
                     progress: Callable[[str], None] | None = None,
-                    code: GateCode | None = None) -> list[ClaimResult]:
+                    code: GateCode | None = None, jobs: int | None = None) -> list[ClaimResult]:
     """Prove G1–G8 for `code` (default: the shipped gate) and attach each claim's mutant evidence."""
     code = code or shipped_code()
     queries: list[SmtQuery] = []
     ok = {cid: True for cid in CLAIMS}
     notes: list[str] = []
     seconds = {cid: 0.0 for cid in CLAIMS}
-    for M in range(1, max_m + 1):
-        if progress:
-            progress(f"gate proofs: M = {M}/{max_m}")
-        n0 = len(queries)
-        res = _prove_size(code, M, keep_smt2, queries, timeout_ms)
-        for q in queries[n0:]:
+    sizes = list(range(max_m, 0, -1))  # largest first: better load balance
+    workers = max(1, min(jobs if jobs is not None else (os.cpu_count() or 1), len(sizes)))
+    if workers > 1:
+        ctx = multiprocessing.get_context("spawn")
+        with ctx.Pool(workers) as pool:
+            per_size = []
+            for done, item in enumerate(pool.imap(_prove_size_job, [(code, M, keep_smt2, timeout_ms)
+                                                                      for M in sizes]), 1):
+                per_size.append(item)
+                if progress:
+                    progress(f"gate proofs: window size M = {item[0]} done ({done}/{len(sizes)})")
+    else:
+        per_size = []
+        for done, M in enumerate(sizes, 1):
+            per_size.append(_prove_size_job((code, M, keep_smt2, timeout_ms)))
+            if progress:
+                progress(f"gate proofs: window size M = {M} done ({done}/{len(sizes)})")
+    for _M, res, size_queries in sorted(per_size, key=lambda item: item[0]):
+        queries += size_queries
+        for q in size_queries:
+            shared = " base" in q.name or " step" in q.name
             for cid in CLAIMS:
-                if f" {cid}:" in q.name or " base" in q.name or " step" in q.name:
-                    seconds[cid] += q.seconds / (1 if f" {cid}:" in q.name else len(CLAIMS))
+                if f" {cid}:" in q.name:
+                    seconds[cid] += q.seconds
+                elif shared:
+                    seconds[cid] += q.seconds / len(CLAIMS)
         for cid, good in res.ok.items():
             ok[cid] = ok[cid] and good
         notes += res.notes

@@ -27,7 +27,7 @@ from typing import Any
 
 import z3
 
-__all__ = ["Obligation", "TranslationError", "Translation", "method_source", "translate"]
+__all__ = ["Obligation", "Translation", "TranslationError", "method_source", "translate"]
 
 
 class TranslationError(Exception):

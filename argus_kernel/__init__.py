@@ -1,0 +1,48 @@
+"""argus_kernel: a small, deterministic, formally verified runtime safety kernel for driving policies.
+
+Public API (SPEC §1). The runtime modules import only the standard library and numpy; z3 and casadi are
+used by `proofs/` only.
+"""
+
+from __future__ import annotations
+
+from argus_kernel.config import ConfigError, KernelConfig
+from argus_kernel.control import Control, HazardFlags
+from argus_kernel.gate import GateSnapshot, TakeoverGate
+from argus_kernel.scene import (
+    Actor,
+    ActorKind,
+    Decision,
+    EgoState,
+    Frame,
+    InputError,
+    NavPoint,
+    Scene,
+    SignalKind,
+    SignalState,
+    StopSignal,
+    Trajectory,
+)
+
+__all__ = [
+    "Actor",
+    "ActorKind",
+    "ConfigError",
+    "Control",
+    "Decision",
+    "EgoState",
+    "Frame",
+    "GateSnapshot",
+    "HazardFlags",
+    "InputError",
+    "KernelConfig",
+    "NavPoint",
+    "Scene",
+    "SignalKind",
+    "SignalState",
+    "StopSignal",
+    "TakeoverGate",
+    "Trajectory",
+]
+
+__version__ = "0.1.0"

@@ -1,0 +1,87 @@
+"""The `argus-kernel` command line (SPEC §1: verify | replay | bench | simulate | evidence).
+
+This module is not on the runtime path: `verify` imports the verification code (z3, casadi) lazily.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import textwrap
+import time
+from collections.abc import Sequence
+from typing import Any
+
+__all__ = ["main"]
+
+
+def _progress(quiet: bool) -> Any:
+    start = time.perf_counter()
+
+    def show(message: str) -> None:
+        if not quiet:
+            print(f"[{time.perf_counter() - start:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from proofs.registry import run_all
+
+    t0 = time.perf_counter()
+    results = run_all(progress=_progress(args.quiet))
+    total = time.perf_counter() - t0
+    if args.json:
+        print(json.dumps([r.to_json() for r in results], indent=2, ensure_ascii=False))
+    else:
+        rows: list[tuple[str, str, str, str, str]] = [
+            ("claim", "status", "expected", "time", "statement / parameter bound")
+        ]
+        for res in results:
+            rows.append((res.id, res.status, res.expected, f"{res.seconds:6.2f} s", res.statement))
+            rows.append(("", "", "", "", f"bound: {res.bound}"))
+        for row in rows:
+            first, *rest = textwrap.wrap(row[4], 78) or [""]
+            print(f"{row[0]:8} {row[1]:9} {row[2]:9} {row[3]:>9}  {first}")
+            for line in rest:
+                print(f"{'':8} {'':9} {'':9} {'':>9}    {line}")
+        failed = [r.id for r in results if not r.holds]
+        print(f"\n{len(results)} claims, {len(results) - len(failed)} with the expected outcome, "
+              f"{len(failed)} without{': ' + ', '.join(failed) if failed else ''}; {total:.1f} s")
+    return 0 if all(r.holds for r in results) else 1
+
+
+def _bench(args: argparse.Namespace) -> int:
+    if args.component == "gate":
+        from benchmarks.gate import report, run
+
+        result = run()
+        print(json.dumps(result, indent=2) if args.json else report(result))
+        return 0
+    print(f"unknown benchmark {args.component!r}", file=sys.stderr)
+    return 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    v = sub.add_parser("verify", help="prove / check every formal claim (G1–G8, …) and print the results")
+    v.add_argument("--json", action="store_true", help="print a JSON list of claim records")
+    v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    v.set_defaults(func=_verify)
+    b = sub.add_parser("bench", help="run a shipped benchmark")
+    b.add_argument("component", nargs="?", default="gate", choices=["gate"])
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    code: int = args.func(args)
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

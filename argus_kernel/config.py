@@ -1,0 +1,477 @@
+"""Kernel parameters (SPEC §1 ``KernelConfig``, §2–§4, §7), validated on construction.
+
+Every parameter the paper names is a field, documented at its definition (``doc`` metadata) and in
+``FIELD_DOCS`` (unit, admissible range, source). ``FIELD_RANGES`` holds the admissible range of each
+numeric field; ``__post_init__`` validates against it, so property tests can generate valid and invalid
+values from the same table. An invalid configuration raises ``ConfigError(field, rule)``.
+
+Validation order (it decides which field an error names when several rules fail): (1) types — ``bool``
+is not a number, int fields need ``int``, float fields take ``int`` or ``float`` and store ``float``;
+(2) each field's own range/choice; (3) the takeover-gate domain (``gate_domain_violation``: M, N, R ≥ 1,
+1 ≤ l ≤ M, R ≥ M − l + 1); (4) the remaining cross-field rule ``stop_line_gap < stop_region_size``.
+
+Standard library only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any, Literal, TypeVar
+
+from argus_kernel.gate_domain import gate_domain_violation
+
+__all__ = [
+    "EGO_PREDICTION_MODES",
+    "FIELD_DOCS",
+    "FIELD_RANGES",
+    "IDM_GAP_KINDS",
+    "IDM_GAP_RANGES",
+    "ConfigError",
+    "FieldDoc",
+    "FieldRange",
+    "KernelConfig",
+]
+
+_T = TypeVar("_T")
+
+EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
+IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
+"""Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
+
+IdmKindGaps = tuple[tuple[str, tuple[float, float]], ...]
+
+
+class ConfigError(ValueError):
+    """An invalid ``KernelConfig`` (SPEC §1): ``field`` names the offending field, ``rule`` the rule."""
+
+    def __init__(self, field: str, rule: str) -> None:
+        self.field = field
+        self.rule = rule
+        super().__init__(f"KernelConfig.{field}: {rule}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.field, self.rule))
+
+
+@dataclass(frozen=True, slots=True)
+class FieldRange:
+    """Admissible range of a numeric field: ``low``/``high`` bounds, open or closed; ``optional``: None is
+    admissible too. ``kind`` "int" fields take ints only, "float" fields take ints or floats (finite)."""
+
+    kind: Literal["int", "float"]
+    low: float
+    high: float
+    low_open: bool = False
+    high_open: bool = False
+    optional: bool = False
+
+    def describe(self) -> str:
+        """E.g. ``"(0, 1]"``, ``"[1, 1024] (int)"``, ``"[0, 60] or None"``."""
+        lo, hi = "(" if self.low_open else "[", ")" if self.high_open else "]"
+        text = f"{lo}{_num(self.low)}, {_num(self.high)}{hi}"
+        if self.kind == "int":
+            text += " (int)"
+        return text + (" or None" if self.optional else "")
+
+    def violation(self, value: float) -> str | None:
+        """The range rule ``value`` (already of the right type) breaks, or None."""
+        if not math.isfinite(value):
+            return f"must be finite, got {value!r}"
+        if value < self.low or (self.low_open and value == self.low):
+            return f"must be {'>' if self.low_open else '≥'} {_num(self.low)}, got {value!r}"
+        if value > self.high or (self.high_open and value == self.high):
+            return f"must be {'<' if self.high_open else '≤'} {_num(self.high)}, got {value!r}"
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class FieldDoc:
+    """Documentation of one ``KernelConfig`` field: unit, admissible range, source, meaning."""
+
+    unit: str
+    range: str
+    source: str
+    doc: str
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else repr(float(x))
+
+
+def _param(
+    default: _T,
+    *,
+    unit: str,
+    source: str,
+    doc: str,
+    rng: FieldRange | None = None,
+    admissible: str | None = None,
+) -> _T:
+    """A dataclass field carrying its documentation and range in ``metadata``."""
+    meta = {"unit": unit, "source": source, "doc": doc, "range": rng, "admissible": admissible}
+    return field(default=default, metadata=meta)
+
+
+_SRC_CHOICE = "argus_kernel choice"
+_PAPER_TG = "paper §Takeover Gate, Table 'Parameter Sensitivity' (RQ5, adopted setting)"
+_PAPER_HM = "paper §Hazard Monitor"
+_PAPER_MIT = "paper §Hazard Mitigator"
+_PAPER_IDM = "paper §Hazard Mitigator 'Leading Actor Augmentation' and §Intelligent Driver Model"
+
+
+@dataclass(frozen=True, slots=True)
+class KernelConfig:
+    """All kernel parameters (SPEC §1). Frozen; constructing an invalid one raises ``ConfigError``.
+
+    Defaults are the paper's values (``KernelConfig.paper()``); ``KernelConfig.argus_release()`` is the
+    public Argus v1.0 release's choice (SPEC §7). Each field's unit, range and source: ``FIELD_DOCS``.
+    Float fields accept ints and store floats, so equal configurations have equal ``digest()``.
+    """
+
+    # --- takeover gate (SPEC §2) --------------------------------------------------------------------------
+    M: int = _param(
+        5, unit="frames", rng=FieldRange("int", 1, 1024), source=f"{_PAPER_TG}; SPEC §2",
+        doc="Length of the collision and stop-signal takeover buffers Bc, Bs.",
+    )
+    N: int = _param(
+        200, unit="frames", rng=FieldRange("int", 1, 72_000),
+        source="SPEC §2 (paper silent; Argus v1.0 release value, 10 s)",
+        doc="Length of the stall takeover buffer Bst (a stall takeover needs N stalled frames in a row).",
+    )
+    R: int = _param(
+        20, unit="frames", rng=FieldRange("int", 1, 72_000), source=f"{_PAPER_TG}; SPEC §2",
+        doc="Length of the recovery buffer Br (R hazard-free frames end a takeover); the gate domain "
+        "also needs R ≥ M − l + 1 (argus_kernel/gate_domain.py).",
+    )
+    l: int = _param(
+        4, unit="frames", rng=FieldRange("int", 1, 1024),
+        source=f"{_PAPER_TG}; SPEC §2 ('exceeds l' read as 'reaches l')",
+        doc="Takeover threshold: count(Bc) ≥ l or count(Bs) ≥ l triggers a takeover; 1 ≤ l ≤ M.",
+    )
+    dt: float = _param(
+        0.05, unit="s", rng=FieldRange("float", 0.0, 1.0, low_open=True),
+        source="SPEC (units: frame period 0.05 s, 20 Hz)",
+        doc="Frame period; the prediction and IDM integration step.",
+    )
+    # --- hazard monitor (SPEC §3) -------------------------------------------------------------------------
+    horizon: int = _param(
+        60, unit="frames", rng=FieldRange("int", 1, 1200),
+        source=f"{_PAPER_HM} 'Motion Prediction' (H = 60, 3 s); SPEC §3",
+        doc="Prediction horizon H: frames t … t+H are predicted and checked.",
+    )
+    epsilon: float = _param(
+        0.1, unit="m/s", rng=FieldRange("float", 0.0, 2.0, low_open=True),
+        source=f"{_PAPER_HM} 'Stop Signal Hazard' (ε = 0.1); SPEC §3",
+        doc="Stop threshold ε: a speed < ε counts as stopped (stop-signal and stall hazards).",
+    )
+    enlarge_ego: float = _param(
+        1.3, unit="factor", rng=FieldRange("float", 1.0, 10.0),
+        source=f"{_PAPER_HM} 'Motion Prediction' (130 %); Table RQ5; SPEC §3",
+        doc="Ego box size factor k reached at frame t+H (linear from 1 at frame t).",
+    )
+    enlarge_vehicle: float = _param(
+        2.0, unit="factor", rng=FieldRange("float", 1.0, 10.0),
+        source=f"{_PAPER_HM} 'Motion Prediction' (200 %); Table RQ5; SPEC §3",
+        doc="Surrounding-vehicle box size factor k reached at frame t+H.",
+    )
+    enlarge_pedestrian: float = _param(
+        1.5, unit="factor", rng=FieldRange("float", 1.0, 10.0),
+        source=f"{_PAPER_HM} 'Motion Prediction' (+50 %); Table RQ5; SPEC §3",
+        doc="Pedestrian box size factor k reached at frame t+H.",
+    )
+    enlarge_static: float = _param(
+        1.0, unit="factor", rng=FieldRange("float", 1.0, 10.0),
+        source=f"SPEC §3 ({_PAPER_HM}: static boxes taken directly from the BEV)",
+        doc="Static-obstacle box size factor k reached at frame t+H.",
+    )
+    ego_prediction: str = _param(
+        "paper", unit="-", admissible="'paper' | 'tracking'", source="SPEC §3",
+        doc="'paper': the (a, δ) parsed at frame t held constant over the horizon; 'tracking': the "
+        "reference controller re-applied at each predicted step.",
+    )
+    collision_time_window: float | None = _param(
+        None, unit="s", rng=FieldRange("float", 0.0, 60.0, optional=True),
+        source="SPEC §7 (Argus v1.0 release: 1.01 s); None = paper (only C^t ≤ C^{t−1} counts)",
+        doc="If set, a collision predicted within this time of frame t also sets the collision flag.",
+    )
+    stop_region_size: float = _param(
+        3.0, unit="m", rng=FieldRange("float", 0.0, 20.0, low_open=True),
+        source=f"{_PAPER_HM} (3 × 3 m influence region); SPEC §3",
+        doc="Side of the square stop-signal region lying just before the stop line.",
+    )
+    # --- reference controller of the ego prediction (SPEC §3; paper silent) -------------------------------
+    pp_lookahead: float = _param(
+        4.0, unit="m", rng=FieldRange("float", 0.0, 100.0, low_open=True),
+        source=f"SPEC §3 names pure pursuit; value: {_SRC_CHOICE}",
+        doc="Pure-pursuit lookahead distance along the ADS waypoints.",
+    )
+    speed_kp: float = _param(
+        1.0, unit="1/s", rng=FieldRange("float", 0.0, 100.0, low_open=True),
+        source=f"SPEC §3 names a speed P-controller; value: {_SRC_CHOICE}",
+        doc="Speed P gain: a = speed_kp · (v_desired − v).",
+    )
+    max_steer: float = _param(
+        0.6, unit="rad", rng=FieldRange("float", 0.0, math.pi / 2, low_open=True, high_open=True),
+        source=f"paper silent; {_SRC_CHOICE}",
+        doc="Steering-angle limit |δ| of the reference controller (paper Eq. KBM).",
+    )
+    # --- hazard mitigator (SPEC §4) -----------------------------------------------------------------------
+    grid_cell: float = _param(
+        1.0, unit="m", rng=FieldRange("float", 0.1, 10.0),
+        source=f"{_PAPER_MIT} 'Occupancy Map Generation' (1.0 m); SPEC §4",
+        doc="Occupancy-grid cell size.",
+    )
+    perception_range: float = _param(
+        40.0, unit="m", rng=FieldRange("float", 1.0, 200.0),
+        source=f"{_PAPER_MIT} 'Occupancy Map Generation' (40 m); SPEC §4",
+        doc="Half-side of the square occupancy grid centred on the ego.",
+    )
+    astar_deviation_weight: float = _param(
+        0.5, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
+        source=f"{_PAPER_MIT} names the penalty, not its value; {_SRC_CHOICE}",
+        doc="A* step cost += weight · distance (m) of the entered cell's centre from the reference path.",
+    )
+    astar_heading_weight: float = _param(
+        1.0, unit="m/rad", rng=FieldRange("float", 0.0, 100.0),
+        source=f"{_PAPER_MIT} names the penalty, not its value; {_SRC_CHOICE}",
+        doc="A* step cost += weight · |heading change| (rad) between consecutive steps.",
+    )
+    stop_line_gap: float = _param(
+        0.5, unit="m", rng=FieldRange("float", 0.0, 20.0, high_open=True), source="SPEC §4",
+        doc="Standstill gap of a stop signal's virtual leader standing at the stop line; must be "
+        "< stop_region_size so that the ego stops inside the region.",
+    )
+    idm_v0_factor: float = _param(
+        0.72, unit="factor", rng=FieldRange("float", 0.0, 1.0, low_open=True),
+        source=f"{_PAPER_IDM} (0.72 × speed limit); SPEC §4",
+        doc="IDM desired speed v0 = factor · the scene's speed limit.",
+    )
+    idm_s0: float = _param(
+        4.0, unit="m", rng=FieldRange("float", 0.0, 50.0), source=f"{_PAPER_IDM}; SPEC §4",
+        doc="IDM minimum net gap s0.",
+    )
+    idm_T: float = _param(  # noqa: N815 - the paper's symbol
+        0.25, unit="s", rng=FieldRange("float", 0.0, 10.0), source=f"{_PAPER_IDM}; SPEC §4",
+        doc="IDM safe time headway T.",
+    )
+    idm_a: float = _param(
+        11.0, unit="m/s²", rng=FieldRange("float", 0.0, 100.0, low_open=True),
+        source=f"{_PAPER_IDM}; SPEC §4 (release: 24)", doc="IDM maximum acceleration a.",
+    )
+    idm_b: float = _param(
+        20.0, unit="m/s²", rng=FieldRange("float", 0.0, 100.0, low_open=True),
+        source=f"{_PAPER_IDM}; SPEC §4 (release: 8.7)", doc="IDM comfortable braking deceleration b.",
+    )
+    idm_delta: float = _param(
+        4.0, unit="-", rng=FieldRange("float", 0.0, 16.0, low_open=True),
+        source="paper §Intelligent Driver Model (σ = 4); SPEC §4",
+        doc="IDM acceleration exponent δ (the paper's σ).",
+    )
+    idm_kind_gaps: IdmKindGaps | None = _param(  # noqa: RUF009 - _param returns an immutable default
+        None, unit="(m, s)", source="SPEC §7 (Argus v1.0 release); None in the paper preset",
+        admissible=f"None, or ((kind, (s0, T)), ...) with distinct kinds in {IDM_GAP_KINDS}, "
+        "s0 ∈ [0, 50], T ∈ [0, 10]; stored sorted by kind",
+        doc="Per-leader-kind (s0, T) overriding (idm_s0, idm_T), or (stop_line_gap, idm_T) for stop "
+        "signals; kinds not listed keep those defaults (see idm_gap_for).",
+    )
+    # --- runtime ------------------------------------------------------------------------------------------
+    frame_budget_ms: float = _param(
+        50.0, unit="ms", rng=FieldRange("float", 0.0, 1000.0, low_open=True),
+        source=f"SPEC §5 F-d (step time far below one frame); {_SRC_CHOICE} (one frame period)",
+        doc="Per-frame step-time budget that audit records and benchmarks report against.",
+    )
+
+    def __post_init__(self) -> None:
+        specs = fields(self)
+        for f in specs:  # (1) types
+            rng: FieldRange | None = f.metadata["range"]
+            if rng is not None:
+                object.__setattr__(self, f.name, _coerce_number(f.name, getattr(self, f.name), rng))
+        for f in specs:  # (2) own range / choice
+            rng = f.metadata["range"]
+            value = getattr(self, f.name)
+            if rng is not None and value is not None:
+                why = rng.violation(value)
+                if why:
+                    raise ConfigError(f.name, f"{f.name} {why} (admissible {rng.describe()})")
+        if not isinstance(self.ego_prediction, str) or self.ego_prediction not in EGO_PREDICTION_MODES:
+            raise ConfigError("ego_prediction", f"ego_prediction must be one of {EGO_PREDICTION_MODES}, "
+                              f"got {self.ego_prediction!r}")
+        object.__setattr__(self, "idm_kind_gaps", _coerce_gaps(self.idm_kind_gaps))
+        bad = gate_domain_violation(self.M, self.N, self.R, self.l)  # (3) gate domain
+        if bad is not None:
+            raise ConfigError(*bad)
+        if not self.stop_line_gap < self.stop_region_size:  # (4) cross-field
+            raise ConfigError("stop_line_gap", f"stop_line_gap must be < stop_region_size = "
+                              f"{self.stop_region_size!r} so the ego stops inside the region (SPEC §4), "
+                              f"got {self.stop_line_gap!r}")
+
+    # --- presets (SPEC §1, §7) ---------------------------------------------------------------------------
+
+    @classmethod
+    def paper(cls) -> KernelConfig:
+        """The paper's parameters; equal to ``KernelConfig()``."""
+        return cls()
+
+    @classmethod
+    def argus_release(cls) -> KernelConfig:
+        """The public Argus v1.0 release's choices (SPEC §7): l = 3, N = 200, H = 40, 1.01 s collision window,
+        IDM a = 24, b = 8.7, per-kind (s0, T); M = 5 and R = 20 as in the paper."""
+        return cls(
+            l=3,
+            N=200,
+            horizon=40,
+            collision_time_window=1.01,
+            idm_a=24.0,
+            idm_b=8.7,
+            idm_kind_gaps=(
+                ("pedestrian", (4.0, 0.1)),
+                ("red_light", (6.0, 0.1)),
+                ("static", (4.0, 0.1)),
+                ("stop_sign", (2.0, 0.1)),
+                ("vehicle", (4.0, 0.25)),
+            ),
+        )
+
+    # --- derived values -----------------------------------------------------------------------------------
+
+    def idm_gap_for(self, kind: str) -> tuple[float, float]:
+        """(s0, T) for a leader of ``kind`` (one of ``IDM_GAP_KINDS``): the ``idm_kind_gaps`` entry if any,
+        else (stop_line_gap, idm_T) for "stop_sign"/"red_light" (SPEC §4) and (idm_s0, idm_T) otherwise."""
+        if kind not in IDM_GAP_KINDS:
+            raise ValueError(f"unknown leader kind {kind!r}, expected one of {IDM_GAP_KINDS}")
+        for k, gap in self.idm_kind_gaps or ():
+            if k == kind:
+                return gap
+        if kind in ("stop_sign", "red_light"):
+            return self.stop_line_gap, self.idm_T
+        return self.idm_s0, self.idm_T
+
+    # --- serialisation ------------------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        """JSON-serialisable dict in field order; ``idm_kind_gaps`` as ``{kind: [s0, T]}`` or null."""
+        d: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
+        if self.idm_kind_gaps is not None:
+            d["idm_kind_gaps"] = {k: [s0, t] for k, (s0, t) in self.idm_kind_gaps}
+        return d
+
+    @classmethod
+    def from_json(cls, d: Mapping[str, Any]) -> KernelConfig:
+        """Inverse of ``to_json``. Every field must be present and no other key; else ``ConfigError``."""
+        if not isinstance(d, Mapping):
+            raise ConfigError("<config>", f"expected a JSON object, got {type(d).__name__}")
+        names = [f.name for f in fields(cls)]
+        for key in d:
+            if key not in names:
+                raise ConfigError(str(key), f"unknown field {key!r}")
+        for name in names:
+            if name not in d:
+                raise ConfigError(name, f"{name} is missing")
+        kwargs = dict(d)
+        gaps = kwargs["idm_kind_gaps"]
+        if isinstance(gaps, Mapping):
+            kwargs["idm_kind_gaps"] = tuple(
+                (k, tuple(v) if isinstance(v, list) else v) for k, v in gaps.items()
+            )
+        elif gaps is not None:
+            raise ConfigError("idm_kind_gaps", f"idm_kind_gaps must be a JSON object or null, got {gaps!r}")
+        return cls(**kwargs)
+
+    def replace(self, **changes: Any) -> KernelConfig:
+        """A copy with ``changes`` applied, validated like a new one (an unknown name raises ConfigError)."""
+        names = {f.name for f in fields(self)}
+        for key in changes:
+            if key not in names:
+                raise ConfigError(key, f"unknown field {key!r}")
+        return dataclasses.replace(self, **changes)
+
+    def canonical_json(self) -> str:
+        """``to_json()`` as canonical JSON: sorted keys, no spaces, strict (no NaN)."""
+        return json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+    def digest(self) -> str:
+        """SHA-256 hex digest of ``canonical_json()``: identifies the configuration in audit records."""
+        return hashlib.sha256(self.canonical_json().encode("utf-8")).hexdigest()
+
+
+def _coerce_number(field: str, value: object, rng: FieldRange, label: str = "") -> int | float | None:
+    """Type rule: bool is not a number; int fields take integers only; float fields take reals, stored as
+    float. numpy scalars qualify through the ``numbers`` ABCs (numpy registers them). ``label`` names the
+    checked value in the rule (default: the field)."""
+    name = label or field
+    if value is None and rng.optional:
+        return None
+    want = ("an int" if rng.kind == "int" else "a real number") + (" or None" if rng.optional else "")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(field, f"{name} must be {want}, got {type(value).__name__}")
+    if rng.kind == "int":
+        if not isinstance(value, numbers.Integral):
+            raise ConfigError(field, f"{name} must be {want}, got {type(value).__name__}")
+        return int(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError(field, f"{name} must be representable as a float, got a larger number") from None
+
+
+IDM_GAP_RANGES: Mapping[str, FieldRange] = {
+    "s0": FieldRange("float", 0.0, 50.0),  # as idm_s0
+    "T": FieldRange("float", 0.0, 10.0),  # as idm_T
+}
+"""Admissible range of the s0 and T of each ``idm_kind_gaps`` entry."""
+_GAP_S0 = IDM_GAP_RANGES["s0"]
+_GAP_T = IDM_GAP_RANGES["T"]
+
+
+def _coerce_gaps(value: object) -> IdmKindGaps | None:
+    name = "idm_kind_gaps"
+    if value is None:
+        return None
+    if not isinstance(value, tuple | list) or not value:
+        rule = f"{name} must be None or a non-empty tuple of (kind, (s0, T)) pairs, got {value!r}"
+        raise ConfigError(name, rule)
+    out: dict[str, tuple[float, float]] = {}
+    for entry in value:
+        if not isinstance(entry, tuple | list) or len(entry) != 2 or not isinstance(entry[1], tuple | list) \
+                or len(entry[1]) != 2:
+            raise ConfigError(name, f"{name} entries must be (kind, (s0, T)), got {entry!r}")
+        kind, (s0, t) = entry[0], entry[1]
+        if not isinstance(kind, str) or kind not in IDM_GAP_KINDS:
+            raise ConfigError(name, f"{name} kind must be one of {IDM_GAP_KINDS}, got {kind!r}")
+        if kind in out:
+            raise ConfigError(name, f"{name} lists kind {kind!r} twice")
+        pair = []
+        for label, v, rng in (("s0", s0, _GAP_S0), ("T", t, _GAP_T)):
+            num = _coerce_number(name, v, rng, label=f"{name}[{kind!r}].{label}")
+            assert isinstance(num, float)
+            why = rng.violation(num)
+            if why:
+                raise ConfigError(name, f"{name}[{kind!r}].{label} {why} (admissible {rng.describe()})")
+            pair.append(num)
+        out[kind] = (pair[0], pair[1])
+    return tuple(sorted(out.items()))
+
+
+def _docs() -> dict[str, FieldDoc]:
+    docs = {}
+    for f in fields(KernelConfig):
+        rng: FieldRange | None = f.metadata["range"]
+        admissible = f.metadata["admissible"] or (rng.describe() if rng else "")
+        docs[f.name] = FieldDoc(f.metadata["unit"], admissible, f.metadata["source"], f.metadata["doc"])
+    return docs
+
+
+FIELD_RANGES: Mapping[str, FieldRange] = {
+    f.name: f.metadata["range"] for f in fields(KernelConfig) if f.metadata["range"] is not None
+}
+"""Admissible range of every numeric field (``ego_prediction`` and ``idm_kind_gaps`` are not numeric)."""
+
+FIELD_DOCS: Mapping[str, FieldDoc] = _docs()
+"""Unit, admissible range, source and meaning of every ``KernelConfig`` field."""

@@ -1,0 +1,1 @@
+"""Shipped benchmarks (`argus-kernel bench …`, or `python -m benchmarks.<name>`)."""

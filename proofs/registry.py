@@ -1,0 +1,24 @@
+"""Every verification claim `argus-kernel verify` runs, in report order (SPEC §2, §5 requirement ids)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from proofs.claims import ClaimResult
+from proofs.gate_proofs import run_gate_claims
+
+__all__ = ["Provider", "providers", "run_all"]
+
+Provider = Callable[..., list[ClaimResult]]
+
+
+def providers() -> list[tuple[str, Provider]]:
+    """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
+    return [("takeover gate G1–G8", run_gate_claims)]
+
+
+def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None) -> list[ClaimResult]:
+    results: list[ClaimResult] = []
+    for _name, fn in providers():
+        results += fn(keep_smt2=keep_smt2, progress=progress)
+    return results

@@ -1,0 +1,44 @@
+"""Hypothesis strategies for the takeover gate, importable by users' own suites.
+
+    from properties.strategies import gate_params, hazard_flags, flag_streams
+
+All strategies are deterministic under hypothesis seeds (no global random state).
+"""
+
+from __future__ import annotations
+
+from hypothesis import strategies as st
+
+from argus_kernel.control import HazardFlags
+
+__all__ = ["flag_streams", "gate_params", "hazard_flags"]
+
+
+def hazard_flags(
+    collision: bool = True, signal: bool = True, stall: bool = True
+) -> st.SearchStrategy[HazardFlags]:
+    """Any HazardFlags; a kind switched off (False) is never set."""
+
+    def bit(on: bool) -> st.SearchStrategy[bool]:
+        return st.booleans() if on else st.just(False)
+
+    return st.builds(HazardFlags, bit(collision), bit(signal), bit(stall))
+
+
+@st.composite
+def gate_params(draw: st.DrawFn, max_m: int = 8, max_n: int = 8, max_r: int = 10) -> tuple[int, int, int, int]:
+    """(M, N, R, l) in the kernel's admissible domain: 1 ≤ l ≤ M, R ≥ max(1, M − l + 1)."""
+    M = draw(st.integers(1, max_m))
+    l = draw(st.integers(1, M))
+    R = draw(st.integers(max(1, M - l + 1), max(max_r, M - l + 1)))
+    N = draw(st.integers(1, max_n))
+    return M, N, R, l
+
+
+def flag_streams(max_size: int = 120) -> st.SearchStrategy[list[HazardFlags]]:
+    """Flag sequences mixing quiet stretches and hazard bursts (bursts make takeovers likely)."""
+    quiet = st.lists(st.just(HazardFlags()), min_size=0, max_size=25)
+    burst = st.lists(hazard_flags(), min_size=1, max_size=12)
+    return st.lists(st.one_of(quiet, burst), max_size=12).map(
+        lambda parts: [f for part in parts for f in part][:max_size]
+    )

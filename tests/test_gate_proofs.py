@@ -1,0 +1,66 @@
+"""The z3 gate proofs: they hold for the shipped code, and each one rejects its seeded wrong variant."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from proofs import gate_proofs as gp
+from proofs.translate import TranslationError, translate
+
+
+def test_G1_G8_proved_for_small_windows() -> None:
+    results = gp.run_gate_claims(max_m=6, jobs=1)
+    assert [r.id for r in results] == [f"G{k}" for k in range(1, 9)]
+    for r in results:
+        assert r.status == "PROVED", (r.id, r.details)
+        assert r.counterexamples, f"{r.id} has no rejected wrong variant"
+
+
+@pytest.mark.parametrize("mutant", gp.MUTANTS, ids=lambda m: f"{m.target}-{m.name}")
+def test_each_mutant_is_rejected_with_a_concrete_counterexample(mutant: gp.Mutant) -> None:
+    # the proof of the mutant's target claim fails ...
+    results = {r.id: r for r in gp.run_gate_claims(max_m=4, jobs=1, code=mutant.code())}
+    assert results[mutant.target].status != "PROVED"
+    # ... with a trace from the initial state that the compiled mutant really produces,
+    cex = gp.bmc_counterexample(mutant.code(), mutant.target)
+    assert cex is not None
+    # ... and that the independent reference judges to violate the claim.
+    assert mutant.target in gp.replay_counterexample(mutant, cex), cex
+
+
+def test_G5_G6_exactness_witnesses() -> None:
+    ok, examples = gp._exactness(12)
+    assert ok == {"G5": True, "G6": True}
+    assert examples["G5"]["params"]["R"] <= examples["G5"]["params"]["M"] - examples["G5"]["params"]["l"]
+
+
+def test_translator_refuses_code_outside_its_subset() -> None:
+    for body in ("for k in range(3):\n        pass", "self._nc = len(self._bc)", "import os"):
+        src = f"def step(self, flags):\n    {body}\n    return _ADS\n"
+        with pytest.raises(TranslationError):
+            state = {"_nc": 0, "_bc": [False]}
+            translate(src, state, {"flags": {}}, {"_ADS": False}, must_return=True)
+
+
+def test_translator_flags_unbound_locals_and_missing_return() -> None:
+    import z3
+
+    src = "def step(self, flags):\n    if flags.collision:\n        x = 1\n    self._nc = x\n"
+    tr = translate(src, {"_nc": z3.Int("nc")}, {"flags": {"collision": z3.Bool("c")}}, {}, must_return=True)
+    solver = z3.Solver()
+    solver.add(z3.Not(z3.And([o.formula for o in tr.obligations])))
+    assert solver.check() == z3.sat  # the unbound local and the missing return are caught
+
+
+def test_verify_cli_json_reports_G1_G8_proved() -> None:
+    out = subprocess.run([sys.executable, "-m", "argus_kernel.cli", "verify", "--json", "--quiet"],
+                         capture_output=True, text=True, check=True)
+    claims = {c["id"]: c for c in json.loads(out.stdout)}
+    for k in range(1, 9):
+        c = claims[f"G{k}"]
+        assert c["status"] == "PROVED" and c["assumptions"] and c["seconds"] >= 0
+        assert "M ≤ 32" in c["bound"]
