@@ -33,7 +33,7 @@ import z3
 from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import STATE_SLOTS, TakeoverGate
-from proofs.claims import ClaimResult, SmtQuery
+from proofs.claims import ClaimResult, SmtQuery, Status
 from proofs.translate import method_source, translate
 from properties.gate_reference import ReferenceGate, trace_violations
 
@@ -631,7 +631,7 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
             seconds[cid] += t_exact / 2
             details.append("exactness: the shipped gate violates the claim for every M ≤ "
                            f"{max_m}, l ≤ M and R outside the condition (witness traces)")
-        status = "PROVED" if ok[cid] else "UNKNOWN"
+        status: Status = "PROVED" if ok[cid] else "UNKNOWN"
         results.append(ClaimResult(
             id=cid, statement=statement, status=status, expected="PROVED",
             seconds=seconds[cid] + time.perf_counter() - t1,
