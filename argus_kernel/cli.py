@@ -53,14 +53,14 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    if args.component == "gate":
-        from benchmarks.gate import report, run
+    import importlib
 
-        result = run()
-        print(json.dumps(result, indent=2) if args.json else report(result))
-        return 0
-    print(f"unknown benchmark {args.component!r}", file=sys.stderr)
-    return 2
+    names = ["gate", "monitor"] if args.component == "all" else [args.component]
+    for name in names:
+        module = importlib.import_module(f"benchmarks.{name}")
+        result = module.run()
+        print(json.dumps(result, indent=2) if args.json else module.report(result))
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -71,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     v.set_defaults(func=_verify)
     b = sub.add_parser("bench", help="run a shipped benchmark")
-    b.add_argument("component", nargs="?", default="gate", choices=["gate"])
+    b.add_argument("component", nargs="?", default="all", choices=["all", "gate", "monitor"])
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_bench)
     return parser

@@ -221,6 +221,21 @@ class KernelConfig:
         source=f"paper silent; {_SRC_CHOICE}",
         doc="Steering-angle limit |δ| of the reference controller (paper Eq. KBM).",
     )
+    ref_max_accel: float = _param(
+        4.0, unit="m/s²", rng=FieldRange("float", 0.0, 20.0, low_open=True),
+        source=f"paper silent; {_SRC_CHOICE} (issue 6 actuator limit: accel ≤ 4 m/s²)",
+        doc="Upper clip of the reference controller's acceleration a = speed_kp · (v_desired − v).",
+    )
+    ref_max_brake: float = _param(
+        8.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0, low_open=True),
+        source=f"paper silent; {_SRC_CHOICE} (issue 6 actuator limit: braking ≤ 8 m/s²)",
+        doc="Lower clip (as a positive deceleration) of the reference controller's acceleration.",
+    )
+    actor_max_steer: float = _param(
+        1.2, unit="rad", rng=FieldRange("float", 0.0, math.pi / 2, low_open=True, high_open=True),
+        source=f"paper silent; {_SRC_CHOICE}",
+        doc="Clip of |δ| estimated for other vehicles from their yaw rate (keeps tan δ finite).",
+    )
     # --- hazard mitigator (SPEC §4) -----------------------------------------------------------------------
     grid_cell: float = _param(
         1.0, unit="m", rng=FieldRange("float", 0.1, 10.0),

@@ -1,1 +1,20 @@
-"""Shipped benchmarks (`argus-kernel bench …`, or `python -m benchmarks.<name>`)."""
+"""Shipped benchmarks (`argus-kernel bench …`, or `python -m benchmarks.<name>`).
+
+Each module has `run() -> dict` and `report(dict) -> str`; `main` is the shared command-line entry.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from typing import Any
+
+
+def main(run: Callable[[], dict[str, Any]], report: Callable[[dict[str, Any]], str],
+         argv: list[str] | None = None) -> int:
+    """Run one benchmark and print its report (or the raw result with --json)."""
+    args = argv if argv is not None else sys.argv[1:]
+    result = run()
+    print(json.dumps(result, indent=2) if "--json" in args else report(result))
+    return 0

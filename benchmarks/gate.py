@@ -7,7 +7,6 @@ the median and the worst batch mean, per step.
 
 from __future__ import annotations
 
-import json
 import platform
 import random
 import statistics
@@ -63,12 +62,7 @@ def report(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = argv if argv is not None else sys.argv[1:]
-    result = run()
-    print(json.dumps(result, indent=2) if "--json" in args else report(result))
-    return 0
-
-
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from benchmarks import main
+
+    raise SystemExit(main(run, report))

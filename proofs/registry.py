@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 from proofs.claims import ClaimResult
 from proofs.gate_proofs import run_gate_claims
+from proofs.monitor_claims import run_monitor_claims
 
 __all__ = ["Provider", "providers", "run_all"]
 
@@ -14,7 +15,13 @@ Provider = Callable[..., list[ClaimResult]]
 
 def providers() -> list[tuple[str, Provider]]:
     """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
-    return [("takeover gate G1–G8", run_gate_claims)]
+    from proofs.enlargement import run_enlargement_claim
+
+    return [
+        ("takeover gate G1–G8", run_gate_claims),
+        ("hazard monitor F-b", run_monitor_claims),
+        ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),
+    ]
 
 
 def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None) -> list[ClaimResult]:

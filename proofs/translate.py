@@ -299,7 +299,7 @@ def translate(
     *,
     must_return: bool,
 ) -> Translation:
-    """Symbolically execute the method in `source` (first `def`) on `state` and `args`.
+    """Symbolically execute the method or function in `source` (first `def`) on `state` and `args`.
 
     `state` maps attribute names of `self` to z3 terms, Python ints (concrete parameters) or lists of terms;
     `args` maps the parameters after `self` to terms or to dicts of attribute terms; `consts` maps global
@@ -310,8 +310,9 @@ def translate(
     if fn is None:
         raise TranslationError("no function definition in source")
     names = [a.arg for a in fn.args.args]
-    if not names or names[0] != "self" or set(names[1:]) != set(args):
-        raise TranslationError(f"arguments {names} do not match self + {sorted(args)}")
+    params = names[1:] if names and names[0] == "self" else names
+    if set(params) != set(args):
+        raise TranslationError(f"arguments {names} do not match {sorted(args)} (plus an optional self)")
     ex = _Executor(state, args, consts)
     alive_end = ex.block(fn.body, z3.BoolVal(True))
     obligations = list(ex.obligations)

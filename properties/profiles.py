@@ -25,3 +25,10 @@ def load_profile() -> str:
     name = os.environ.get(PROFILE_ENV, DEFAULT_PROFILE)
     settings.load_profile(name)
     return name
+
+
+def scaled_settings(ci_examples: int, thorough_examples: int) -> settings:
+    """Settings for a suite that needs more examples than the profile default (e.g. F-b: ≥ 2,000 in CI)."""
+    name = os.environ.get(PROFILE_ENV, DEFAULT_PROFILE)
+    n = thorough_examples if name == "thorough" else ci_examples
+    return settings(settings.get_profile(name), max_examples=n)

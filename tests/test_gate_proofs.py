@@ -56,7 +56,7 @@ def test_translator_flags_unbound_locals_and_missing_return() -> None:
     assert solver.check() == z3.sat  # the unbound local and the missing return are caught
 
 
-def test_verify_cli_json_reports_G1_G8_proved() -> None:
+def test_verify_cli_json_reports_every_claim_with_its_expected_outcome() -> None:
     out = subprocess.run([sys.executable, "-m", "argus_kernel.cli", "verify", "--json", "--quiet"],
                          capture_output=True, text=True, check=True)
     claims = {c["id"]: c for c in json.loads(out.stdout)}
@@ -64,3 +64,10 @@ def test_verify_cli_json_reports_G1_G8_proved() -> None:
         c = claims[f"G{k}"]
         assert c["status"] == "PROVED" and c["assumptions"] and c["seconds"] >= 0
         assert "M ≤ 32" in c["bound"]
+    expected = {"F-b": "REFUTED", "F-b.prediction": "EVIDENCED", "F-b.eventual": "PROVED",
+                "F-b.enlargement": "EVIDENCED"}
+    for cid, status in expected.items():
+        c = claims[cid]
+        assert c["status"] == status == c["expected"] and c["holds"] and c["assumptions"], cid
+    assert claims["F-b"]["counterexamples"], "a refutation must carry its counterexample"
+    assert all(c["holds"] for c in claims.values())

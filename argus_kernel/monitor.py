@@ -1,0 +1,250 @@
+"""The hazard monitor (paper §Hazard Monitor "Hazard Evaluation", Eqs. tcoll, signal, stall, buffer; SPEC §3).
+
+`HazardMonitor.evaluate(frame)` predicts the ego along the ADS trajectory and the traffic over frames
+t … t+H (`argus_kernel.prediction`), then evaluates:
+
+* C^t = the least absolute frame i ∈ [t, t+H] at which the (enlarged) ego box meets a vehicle, pedestrian
+  or static box (paper Eq. tcoll); collision flag = C^t is not None and (C^{t−1} is None or C^t ≤ C^{t−1})
+  (paper Eq. buffer). With `collision_time_window` set (release preset, SPEC §7) a collision predicted
+  within that time of frame t also sets the flag.
+* Stop-signal regions: a `stop_region_size` square lying before the stop line, on the signal's direction
+  of travel. A stop sign's region is active until the ego's box at frame t meets it with speed < ε (then
+  it is deactivated for the rest of this monitor's run); a traffic light's region is active while RED.
+  Signal flag = some active region is met by the predicted ego boxes and the predicted ego speed is > ε at
+  every frame where it is met (paper Eq. signal).
+* Stall flag = ego speed at t < ε and the ego box at t meets no stop-signal region, active or not (paper
+  Eq. stall, ValidStop).
+
+Runtime imports: standard library and numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from argus_kernel.config import KernelConfig
+from argus_kernel.control import HazardFlags
+from argus_kernel.dynamics import reference_controls
+from argus_kernel.geometry import obb_overlap
+from argus_kernel.prediction import (
+    Boxes,
+    enlargement,
+    estimate_vehicle_controls,
+    predict_constant,
+    predict_ego_tracking,
+)
+from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
+
+__all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "stop_region"]
+
+_KIND_CODE: dict[ActorKind | str, int] = {ActorKind.VEHICLE: 0, ActorKind.PEDESTRIAN: 1, ActorKind.STATIC: 2}
+
+
+def collision_rule(has_c: bool, c: int, has_prev: bool, prev: int, t: int, window: int) -> bool:
+    """The collision flag of paper Eq. buffer, I(C^t ≤ C^{t−1}), with C^t = c if has_c else None and
+    C^{t−1} = prev if has_prev else None; a window ≥ 0 (release preset, SPEC §7) also flags a collision
+    predicted within `window` frames of t. Kept in the z3 translator's subset: `proofs/monitor_claims.py`
+    proves the F-b lemma about this very function."""
+    if not has_c:
+        return False
+    if not has_prev:
+        return True
+    if c <= prev:
+        return True
+    return window >= 0 and c - t <= window
+
+
+def stop_region(x: float, y: float, heading: float, size: float) -> tuple[float, float, float, float, float]:
+    """The influence region of a stop signal (SPEC §3): the size × size square that ends at the stop line
+    (centre (x, y)) and lies behind it against the direction of travel `heading`; as (x, y, θ, L, W)."""
+    return (x - 0.5 * size * math.cos(heading), y - 0.5 * size * math.sin(heading), heading, size, size)
+
+
+@dataclass(frozen=True)
+class MonitorResult:
+    """One frame's hazard evaluation of the ADS trajectory.
+
+    `overlap[j, i]` is True when the ego box meets actor j's box at frame t + i. `colliders` lists the ids
+    of every actor predicted to meet the ego within the horizon, ordered by first frame
+    (`collider_frames`, absolute), which the mitigator adds as leaders (SPEC §4).
+    """
+
+    t: int
+    flags: HazardFlags
+    collision_frame: int | None
+    previous_collision_frame: int | None
+    colliders: tuple[int | str, ...]
+    collider_frames: tuple[int, ...]
+    ego: Boxes
+    actors: Boxes
+    actor_ids: tuple[int | str, ...]
+    actor_kinds: np.ndarray
+    overlap: np.ndarray
+    ego_controls: tuple[float, float]
+    active_signals: tuple[int | str, ...]
+    violated_signals: tuple[int | str, ...]
+    in_region: bool
+    notes: tuple[str, ...] = field(default=())
+
+    def to_json(self) -> dict[str, Any]:
+        """The audit-relevant part (SPEC §1 Decision.record)."""
+        return {
+            "t": self.t,
+            "flags": {"collision": self.flags.collision, "signal": self.flags.signal, "stall": self.flags.stall},
+            "collision_frame": self.collision_frame,
+            "previous_collision_frame": self.previous_collision_frame,
+            "colliders": list(self.colliders),
+            "collider_frames": list(self.collider_frames),
+            "ego_controls": list(self.ego_controls),
+            "active_signals": list(self.active_signals),
+            "violated_signals": list(self.violated_signals),
+            "in_region": self.in_region,
+            "notes": list(self.notes),
+        }
+
+
+class HazardMonitor:
+    """Stateful across frames: the previous frame's actor states (for (a, δ)), C^{t−1}, and the stop signs
+    already obeyed. `reset()` forgets all three."""
+
+    def __init__(self, config: KernelConfig | None = None) -> None:
+        self.config = config or KernelConfig()
+        cfg = self.config
+        H = cfg.horizon
+        self._grow = enlargement(np.array([cfg.enlarge_vehicle, cfg.enlarge_pedestrian, cfg.enlarge_static]), H)
+        self._grow_ego = enlargement(cfg.enlarge_ego, H)
+        self._window_frames = (-1 if cfg.collision_time_window is None
+                               else math.floor(cfg.collision_time_window / cfg.dt + 1e-9))
+        self.reset()
+
+    def reset(self) -> None:
+        self._prev: dict[int | str, tuple[int, float, float]] = {}
+        self._prev_c: int | None = None
+        self._obeyed: set[int | str] = set()
+
+    # -- the state the gate's caller may audit ------------------------------------------------------------
+    def state_json(self) -> dict[str, Any]:
+        return {
+            "previous_collision_frame": self._prev_c,
+            "obeyed_stop_signs": sorted(self._obeyed, key=repr),
+            "previous_actors": [[k, *v] for k, v in sorted(self._prev.items(), key=lambda kv: repr(kv[0]))],
+        }
+
+    # -- evaluation -----------------------------------------------------------------------------------------
+    def _ego_controls(self, frame: Frame) -> tuple[tuple[float, float], np.ndarray, np.ndarray, bool]:
+        """(a, δ) the reference controller parses from the ADS trajectory at frame t (mode "paper")."""
+        cfg, ego, ads = self.config, frame.ego, frame.ads
+        wps = ads.waypoints
+        speeds = ads.speeds()
+        ok = wps.shape[0] > 0 and bool(np.isfinite(wps).all()) and bool(np.isfinite(speeds).all())
+        if not ok:
+            return (0.0, 0.0), wps, speeds, False
+        controls = reference_controls(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,
+                                      cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer, -cfg.ref_max_brake,
+                                      cfg.ref_max_accel)
+        return controls, wps, speeds, True
+
+    def _predict(self, frame: Frame) -> tuple[Boxes, Boxes, tuple[float, float], tuple[int | str, ...],
+                                               np.ndarray, list[str]]:
+        """Ego (row 0) and actors (rows 1…) in one vectorised constant-control rollout (SPEC §3)."""
+        cfg = self.config
+        ego = frame.ego
+        actors = frame.scene.actors
+        t, dt, H = frame.t, cfg.dt, cfg.horizon
+        notes: list[str] = []
+        controls, wps, speeds, ok = self._ego_controls(frame)
+        if not ok:
+            notes.append("ADS trajectory unusable: ego predicted with a = δ = 0")
+        n = len(actors)
+        ids = tuple(a.id for a in actors)
+        kinds = np.array([_KIND_CODE.get(a.kind, 0) for a in actors], dtype=np.int64)
+        rows = np.empty((n + 1, 8))
+        rows[0] = (ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, controls[0], controls[1])
+        prev = self._prev
+        new_prev: dict[int | str, tuple[int, float, float]] = {}
+        steer_max = cfg.actor_max_steer
+        for j, a in enumerate(actors, 1):
+            k = kinds[j - 1]
+            new_prev[a.id] = (t, a.speed, a.heading)
+            acc = steer = 0.0
+            speed = a.speed
+            if k == 0:
+                p = prev.get(a.id)
+                if p is not None and p[0] == t - 1:
+                    acc, steer = estimate_vehicle_controls(a.speed, p[1], a.heading, p[2], a.length, dt, steer_max)
+            elif k == 2:
+                speed = 0.0
+            rows[j] = (a.x, a.y, a.heading, speed, a.length, a.width, acc, steer)
+        self._next_prev = new_prev
+        x, y, th, v = predict_constant(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 6], rows[:, 7],
+                                       rows[:, 4], dt, H)
+        if cfg.ego_prediction == "tracking" and ok:
+            ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,
+                                                   dt, H, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
+                                                   -cfg.ref_max_brake, cfg.ref_max_accel)
+        else:
+            ex, ey, eth, ev = x[0], y[0], th[0], v[0]
+        g = self._grow_ego
+        ego_boxes = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+        grow = self._grow[kinds]
+        actor_boxes = Boxes.build(x[1:], y[1:], th[1:], rows[1:, 4:5] * grow, rows[1:, 5:6] * grow, v[1:])
+        return ego_boxes, actor_boxes, controls, ids, kinds, notes
+
+    def evaluate(self, frame: Frame) -> MonitorResult:
+        """The flags, C^t, predicted boxes and predicted colliders of this frame's ADS trajectory."""
+        cfg = self.config
+        t, eps = frame.t, cfg.epsilon
+        ego, actors, controls, ids, kinds, notes = self._predict(frame)
+
+        # collision hazard (paper Eq. tcoll and Eq. buffer)
+        overlap = obb_overlap(ego.x, ego.y, ego.c, ego.s, ego.hl, ego.hw,
+                              actors.x, actors.y, actors.c, actors.s, actors.hl, actors.hw)
+        any_frame = overlap.any(axis=0) if len(ids) else np.zeros(cfg.horizon + 1, dtype=bool)
+        c_t: int | None = None
+        colliders: tuple[int | str, ...] = ()
+        collider_frames: tuple[int, ...] = ()
+        if any_frame.any():
+            c_t = t + int(np.argmax(any_frame))
+            hit = overlap.any(axis=1)
+            first = np.argmax(overlap, axis=1)
+            order = sorted((int(first[j]), j) for j in np.flatnonzero(hit))
+            colliders = tuple(ids[j] for _, j in order)
+            collider_frames = tuple(t + f for f, _ in order)
+        prev_c = self._prev_c
+        collision = collision_rule(c_t is not None, c_t or 0, prev_c is not None, prev_c or 0, t,
+                                   self._window_frames)
+
+        # stop-signal hazard (paper Eq. signal) and stall hazard (paper Eq. stall)
+        ego_now = (frame.ego.x, frame.ego.y, frame.ego.heading, frame.ego.length, frame.ego.width)
+        in_region = False
+        active: list[int | str] = []
+        violated: list[int | str] = []
+        for sig in frame.scene.stop_signals:
+            rx, ry, rh, rl, rw = stop_region(sig.x, sig.y, sig.heading, cfg.stop_region_size)
+            cr, sr = math.cos(rh), math.sin(rh)
+            now = bool(obb_overlap(ego_now[0], ego_now[1], math.cos(ego_now[2]), math.sin(ego_now[2]),
+                                   0.5 * ego_now[3], 0.5 * ego_now[4], rx, ry, cr, sr, 0.5 * rl, 0.5 * rw))
+            in_region = in_region or now
+            if sig.kind == SignalKind.STOP_SIGN:
+                if now and frame.ego.speed < eps:
+                    self._obeyed.add(sig.id)
+                is_active = sig.id not in self._obeyed
+            else:
+                is_active = sig.state == SignalState.RED
+            if not is_active:
+                continue
+            active.append(sig.id)
+            met = obb_overlap(ego.x, ego.y, ego.c, ego.s, ego.hl, ego.hw, rx, ry, cr, sr, 0.5 * rl, 0.5 * rw)
+            if met.any() and bool(np.all(ego.v[met] > eps)):
+                violated.append(sig.id)
+        stall = frame.ego.speed < eps and not in_region
+
+        self._prev = self._next_prev
+        self._prev_c = c_t
+        flags = HazardFlags(collision=bool(collision), signal=bool(violated), stall=bool(stall))
+        return MonitorResult(t, flags, c_t, prev_c, colliders, collider_frames, ego, actors, ids, kinds,
+                             overlap, controls, tuple(active), tuple(violated), in_region, tuple(notes))

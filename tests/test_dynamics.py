@@ -1,0 +1,106 @@
+"""Dynamics written once (issue 3 item 2): the KBM and the reference controller on floats, numpy and casadi."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from argus_kernel.dynamics import MATH, NUMPY, kbm_rollout, kbm_step, pure_pursuit, step_distance
+from proofs.casadi_ops import CASADI, kbm_step_function, pure_pursuit_function
+from properties.profiles import load_profile
+
+load_profile()
+
+
+def _random_states(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.column_stack([
+        rng.uniform(-80, 80, n), rng.uniform(-80, 80, n), rng.uniform(-math.pi, math.pi, n),
+        rng.uniform(0, 25, n), rng.uniform(-10, 5, n), rng.uniform(-0.6, 0.6, n),
+        rng.uniform(0.5, 6.0, n), rng.choice([0.05, 0.5, 3.0], n),
+    ])
+
+
+def test_kbm_numpy_math_and_casadi_agree_to_1e_12() -> None:
+    f = kbm_step_function()
+    rows = _random_states(3000, 1)
+    vec = np.array(kbm_step(*rows.T, NUMPY))
+    for k, row in enumerate(rows):
+        cas = np.array([float(o) for o in f(*row)])
+        scal = np.array(kbm_step(*row, MATH), dtype=float)
+        assert np.max(np.abs(cas - vec[:, k])) <= 1e-12
+        assert np.max(np.abs(scal - vec[:, k])) <= 1e-12
+
+
+def test_kbm_casadi_jacobian_matches_finite_differences() -> None:
+    sym = [ca.SX.sym(n) for n in ("x", "y", "theta", "v", "a", "delta")]
+    L, dt = 4.9, 0.05
+    out = ca.vertcat(*kbm_step(*sym, L, dt, CASADI))
+    jac = ca.Function("J", sym, [ca.jacobian(out, ca.vertcat(*sym))])
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        p = np.array([rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-3, 3), rng.uniform(1, 20),
+                      rng.uniform(-5, 4), rng.uniform(-0.5, 0.5)])
+        J = np.array(jac(*p))
+        h = 1e-6
+        fd = np.zeros((4, 6))
+        for j in range(6):
+            e = np.zeros(6)
+            e[j] = h
+            fd[:, j] = (np.array(kbm_step(*(p + e), L, dt, MATH)) - np.array(kbm_step(*(p - e), L, dt, MATH))) / (2 * h)
+        assert np.allclose(J, fd, rtol=1e-6, atol=1e-7)
+
+
+def test_kbm_rollout_equals_iterated_step() -> None:
+    rows = _random_states(50, 3)
+    for x, y, th, v, a, d, L, _ in rows:
+        xs, ys, ths, vs = kbm_rollout(x, y, th, v, a, d, L, 0.05, 60)
+        state = (x, y, th, v)
+        for k in range(1, 61):
+            state = kbm_step(*state, a, d, L, 0.05, MATH)
+            assert abs(xs[k] - state[0]) < 1e-9 and abs(ys[k] - state[1]) < 1e-9
+            assert abs(ths[k] - state[2]) < 1e-12 and abs(vs[k] - state[3]) < 1e-12
+
+
+@given(v=st.floats(0, 40), a=st.floats(-50, 20), dt=st.floats(1e-4, 5))
+def test_speed_never_below_zero_and_distance_never_negative(v: float, a: float, dt: float) -> None:
+    v1, ds = step_distance(v, a, dt, MATH)
+    assert v1 >= 0.0 and ds >= 0.0
+    if v + a * dt < 0:
+        assert v1 == 0.0 and ds == pytest.approx(v * v / (-2 * a))
+
+
+def test_straight_line_and_circle_are_exact() -> None:
+    x, y, th, v = kbm_step(0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 4.0, 1.0, MATH)
+    assert (x, y, th, v) == (10.0, 0.0, 0.0, 10.0)
+    # a quarter circle of radius R = L / tan δ
+    L, delta = 4.0, 0.3
+    R = L / math.tan(delta)
+    t = (math.pi / 2) * R / 10.0
+    x, y, th, _ = kbm_step(0.0, 0.0, 0.0, 10.0, 0.0, delta, L, t, MATH)
+    assert x == pytest.approx(R, abs=1e-9) and y == pytest.approx(R, abs=1e-9) and th == pytest.approx(math.pi / 2)
+
+
+def test_pure_pursuit_numpy_and_casadi_agree() -> None:
+    wx, wy, wv = [2.0, 5.0, 9.0, 14.0], [0.5, 1.5, 3.0, 5.0], [5.0, 6.0, 7.0, 8.0]
+    kw = dict(lookahead=4.0, kp=1.0, max_steer=0.6, a_min=-8.0, a_max=4.0)
+    f = pure_pursuit_function(wx, wy, wv, **kw)
+    rng = np.random.default_rng(4)
+    for _ in range(500):
+        s = [rng.uniform(-5, 10), rng.uniform(-5, 5), rng.uniform(-1, 1), rng.uniform(0, 15), 4.9]
+        a_c, d_c = (float(o) for o in f(*s))
+        a_m, d_m = pure_pursuit(*s[:4], wx, wy, wv, s[4], kw["lookahead"], kw["kp"], kw["max_steer"],
+                                kw["a_min"], kw["a_max"], MATH)
+        assert abs(a_c - a_m) <= 1e-12 and abs(d_c - d_m) <= 1e-12
+        assert -0.6 <= d_m <= 0.6 and -8.0 <= a_m <= 4.0
+
+
+def test_pure_pursuit_goes_straight_on_a_straight_path() -> None:
+    a, d = pure_pursuit(0.0, 0.0, 0.0, 5.0, [2.0, 6.0, 10.0], [0.0, 0.0, 0.0], [5.0, 5.0, 5.0], 4.9,
+                        4.0, 1.0, 0.6, -8.0, 4.0, MATH)
+    assert a == 0.0 and d == 0.0

@@ -1,0 +1,173 @@
+"""Hand-built scenes for each hazard rule of the monitor (SPEC §3), positive and negative cases."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from argus_kernel import (
+    Actor,
+    ActorKind,
+    EgoState,
+    Frame,
+    KernelConfig,
+    NavPoint,
+    Scene,
+    SignalKind,
+    SignalState,
+    StopSignal,
+    Trajectory,
+)
+from argus_kernel.dynamics import MATH, kbm_step
+from argus_kernel.monitor import HazardMonitor, stop_region
+
+
+def straight(ego: EgoState, speed: float, n: int = 20, spacing: float = 2.0) -> Trajectory:
+    c, s = math.cos(ego.heading), math.sin(ego.heading)
+    pts = [(ego.x + (k + 1) * spacing * c, ego.y + (k + 1) * spacing * s) for k in range(n)]
+    return Trajectory(pts, speed)
+
+
+def frame(t: int, ego: EgoState, actors: tuple[Actor, ...] = (), signals: tuple[StopSignal, ...] = (),
+          ads_speed: float | None = None) -> Frame:
+    ads = straight(ego, ego.speed if ads_speed is None else ads_speed)
+    return Frame(t, ego, ads, Scene(actors, signals), NavPoint(ego.x + 50.0, ego.y, ego.heading))
+
+
+def vehicle(i: int, x: float, y: float, heading: float, speed: float) -> Actor:
+    return Actor(i, ActorKind.VEHICLE, x, y, heading, speed, 4.9, 2.1)
+
+
+EGO = EgoState(0.0, 0.0, 0.0, 10.0)
+
+
+def test_collision_head_on() -> None:
+    r = HazardMonitor().evaluate(frame(0, EGO, (vehicle(1, 40.0, 0.0, math.pi, 10.0),)))
+    assert r.flags.collision and r.collision_frame is not None and 0 < r.collision_frame <= 60
+    assert r.colliders == (1,) and r.collider_frames == (r.collision_frame,)
+
+
+def test_no_collision_adjacent_lane() -> None:
+    r = HazardMonitor().evaluate(frame(0, EGO, (vehicle(1, 20.0, 3.7, 0.0, 10.0),)))
+    assert not r.flags.collision and r.collision_frame is None and r.colliders == ()
+
+
+def test_no_collision_beyond_the_horizon() -> None:
+    obstacle = Actor(7, ActorKind.STATIC, 100.0, 0.0, 0.0, 0.0, 2.0, 2.0)
+    r = HazardMonitor().evaluate(frame(0, EGO, (obstacle,)))
+    assert r.collision_frame is None and not r.flags.collision
+
+
+def test_collision_rule_receding_vs_approaching() -> None:
+    mon = HazardMonitor()
+    lead = Actor(3, ActorKind.STATIC, 30.0, 0.0, 0.0, 0.0, 4.9, 2.1)
+    r0 = mon.evaluate(frame(0, EGO, (lead,)))
+    assert r0.flags.collision  # C^{t−1} is None: a predicted collision flags
+    # the hazard recedes: the obstacle is now further away → C^t > C^{t−1} → no flag
+    r1 = mon.evaluate(frame(1, EGO, (Actor(3, ActorKind.STATIC, 32.0, 0.0, 0.0, 0.0, 4.9, 2.1),)))
+    assert r1.collision_frame is not None and r1.collision_frame > r0.collision_frame  # type: ignore[operator]
+    assert not r1.flags.collision
+    # the ego moves on towards it → C^t ≤ C^{t−1} → flag
+    ego2 = EgoState(0.5, 0.0, 0.0, 10.0)
+    r2 = mon.evaluate(frame(2, ego2, (Actor(3, ActorKind.STATIC, 32.0, 0.0, 0.0, 0.0, 4.9, 2.1),)))
+    assert r2.collision_frame is not None and r2.collision_frame <= r1.collision_frame  # type: ignore[operator]
+    assert r2.flags.collision
+
+
+def test_crossing_pedestrian_is_a_collision_hazard() -> None:
+    ped = Actor(9, ActorKind.PEDESTRIAN, 20.0, -5.0, math.pi / 2, 2.5, 0.6, 0.6)
+    r = HazardMonitor().evaluate(frame(0, EGO, (ped,)))
+    assert r.flags.collision and r.colliders == (9,)
+    # the same pedestrian walking away is not
+    away = Actor(9, ActorKind.PEDESTRIAN, 20.0, -5.0, -math.pi / 2, 2.5, 0.6, 0.6)
+    assert not HazardMonitor().evaluate(frame(0, EGO, (away,))).flags.collision
+
+
+def test_vehicle_controls_are_estimated_from_consecutive_frames() -> None:
+    mon = HazardMonitor()
+    x, y, th, v = 10.0, 4.0, 0.0, 8.0
+    a_true, d_true = -1.5, 0.2
+    mon.evaluate(frame(0, EgoState(-60.0, -40.0, 0.0, 0.0), (vehicle(5, x, y, th, v),)))
+    x1, y1, th1, v1 = kbm_step(x, y, th, v, a_true, d_true, 4.9, 0.05, MATH)
+    r = mon.evaluate(frame(1, EgoState(-60.0, -40.0, 0.0, 0.0), (vehicle(5, x1, y1, th1, v1),)))
+    # the prediction from frame 1 equals the true motion under the held controls
+    state = (x1, y1, th1, v1)
+    for i in range(1, 61):
+        state = kbm_step(*state, a_true, d_true, 4.9, 0.05, MATH)
+        assert r.actors.x[0, i] == pytest.approx(state[0], abs=1e-9)
+        assert r.actors.y[0, i] == pytest.approx(state[1], abs=1e-9)
+
+
+def test_enlargement_schedule_is_linear() -> None:
+    cfg = KernelConfig()
+    r = HazardMonitor(cfg).evaluate(frame(0, EGO, (vehicle(1, 50.0, 30.0, 0.0, 0.0),)))
+    assert r.ego.hl[0] == pytest.approx(4.9 / 2) and r.ego.hl[-1] == pytest.approx(1.3 * 4.9 / 2)
+    assert r.actors.hw[0, 30] == pytest.approx(2.1 / 2 * 1.5)  # halfway to k = 2.0
+
+
+def _sign(kind: SignalKind = SignalKind.STOP_SIGN, state: SignalState = SignalState.RED) -> StopSignal:
+    return StopSignal(1, kind, 20.0, 0.0, 0.0, state)
+
+
+def test_stop_sign_run_is_a_signal_hazard() -> None:
+    r = HazardMonitor().evaluate(frame(0, EGO, signals=(_sign(),)))
+    assert r.flags.signal and r.violated_signals == (1,)
+
+
+def test_stop_sign_with_a_stopping_plan_is_not() -> None:
+    ego = EgoState(10.0, 0.0, 0.0, 5.0)  # 7 m before the region; the plan brakes to 0 (a = −5 m/s²)
+    r = HazardMonitor().evaluate(frame(0, ego, signals=(_sign(),), ads_speed=0.0))
+    assert not r.flags.signal
+
+
+def test_stop_sign_stopped_inside_then_deactivated() -> None:
+    mon = HazardMonitor()
+    rx, _, _, _, _ = stop_region(20.0, 0.0, 0.0, 3.0)
+    stopped = EgoState(rx - 2.0, 0.0, 0.0, 0.0)
+    r = mon.evaluate(frame(0, stopped, signals=(_sign(),), ads_speed=5.0))
+    assert not r.flags.stall and r.in_region and r.active_signals == ()  # obeyed: deactivated now
+    r = mon.evaluate(frame(1, EgoState(rx - 2.0, 0.0, 0.0, 3.0), signals=(_sign(),), ads_speed=8.0))
+    assert not r.flags.signal and r.active_signals == ()
+
+
+def test_red_light_vs_green_light() -> None:
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)
+    green = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.GREEN)
+    assert HazardMonitor().evaluate(frame(0, EGO, signals=(red,))).flags.signal
+    assert not HazardMonitor().evaluate(frame(0, EGO, signals=(green,))).flags.signal
+
+
+def test_stall_vs_valid_stop() -> None:
+    still = EgoState(0.0, 0.0, 0.0, 0.0)
+    assert HazardMonitor().evaluate(frame(0, still, ads_speed=0.0)).flags.stall
+    at_light = EgoState(18.0, 0.0, 0.0, 0.0)
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)
+    r = HazardMonitor().evaluate(frame(0, at_light, signals=(red,), ads_speed=0.0))
+    assert not r.flags.stall and r.in_region and not r.flags.signal
+
+
+def test_release_preset_time_window_flags_imminent_receding_collisions() -> None:
+    mon = HazardMonitor(KernelConfig.argus_release())
+    near = Actor(3, ActorKind.STATIC, 10.0, 0.0, 0.0, 0.0, 4.9, 2.1)
+    mon.evaluate(frame(0, EGO, (near,)))
+    r = mon.evaluate(frame(1, EGO, (Actor(3, ActorKind.STATIC, 12.0, 0.0, 0.0, 0.0, 4.9, 2.1),)))
+    assert r.collision_frame is not None and r.flags.collision  # receding but within 1.01 s
+
+
+def test_tracking_mode_follows_a_curved_plan() -> None:
+    cfg = KernelConfig().replace(ego_prediction="tracking")
+    pts = [(10 * math.sin(k * 0.1), 10 - 10 * math.cos(k * 0.1)) for k in range(1, 30)]
+    f = Frame(0, EGO, Trajectory(pts, 10.0), Scene(), NavPoint(0.0, 20.0, math.pi))
+    r = HazardMonitor(cfg).evaluate(f)
+    assert r.ego.y[-1] > 5.0 and np.all(np.isfinite(r.ego.x))
+
+
+def test_monitor_imports_only_numpy_at_run_time() -> None:
+    code = ("import sys, argus_kernel.monitor\n"
+            "bad = [m for m in ('z3', 'casadi', 'hypothesis', 'shapely', 'scipy') if m in sys.modules]\n"
+            "assert not bad, bad\n")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -1,0 +1,26 @@
+"""F-b (SPEC §5): the property suite, the refutation of the SPEC wording, the z3 lemma and its mutant."""
+
+from __future__ import annotations
+
+from proofs.monitor_claims import STRICT_RULE_MUTANT, _replay_counterexample, prove_eventual_flag
+from properties.monitor_props import test_Fb_prediction_and_eventual_flag_on_exact_scenes  # noqa: F401
+
+
+def test_Fb_counterexample_is_real_on_the_shipped_monitor() -> None:
+    cex = _replay_counterexample()
+    assert cex["first_frame_failures"], "the stored F-b counterexample no longer reproduces"
+    f = cex["first_frame_failures"][0]
+    tp = f["first_predictable_frame"]
+    flags, cs = cex["collision_flags"], cex["collision_frames"]
+    assert not flags[tp] and cs[tp] > cs[tp - 1]  # suppressed by C^t > C^{t−1}
+    assert any(flags[tp: f["true_contact_frame"] + 1])  # … and flagged later (F-b.eventual)
+
+
+def test_Fb_eventual_proved_for_the_shipped_rule() -> None:
+    proved, cex = prove_eventual_flag(horizon=60)
+    assert proved and cex is None
+
+
+def test_Fb_eventual_rejects_the_strict_rule_mutant() -> None:
+    proved, cex = prove_eventual_flag(STRICT_RULE_MUTANT, horizon=8)
+    assert not proved and cex is not None and "C" in cex
