@@ -247,6 +247,13 @@ class KernelConfig:
         source=f"{_PAPER_MIT} 'Occupancy Map Generation' (40 m); SPEC §4",
         doc="Half-side of the square occupancy grid centred on the ego.",
     )
+    road_boundary_inflation: float | None = _param(
+        None, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
+        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option",
+        doc="Inflation of road boundaries in the occupancy grid. The SPEC's half ego length (2.45 m) closes "
+        "an edge lane of 3.5 m (its centre is 1.75 m from the boundary); set e.g. half the ego width plus a "
+        "margin for realistic roads.",
+    )
     astar_deviation_weight: float = _param(
         0.5, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
         source=f"{_PAPER_MIT} names the penalty, not its value; {_SRC_CHOICE}",
@@ -271,7 +278,7 @@ class KernelConfig:
         4.0, unit="m", rng=FieldRange("float", 0.0, 50.0), source=f"{_PAPER_IDM}; SPEC §4",
         doc="IDM minimum net gap s0.",
     )
-    idm_T: float = _param(  # noqa: N815 - the paper's symbol
+    idm_T: float = _param(
         0.25, unit="s", rng=FieldRange("float", 0.0, 10.0), source=f"{_PAPER_IDM}; SPEC §4",
         doc="IDM safe time headway T.",
     )
@@ -294,6 +301,31 @@ class KernelConfig:
         "s0 ∈ [0, 50], T ∈ [0, 10]; stored sorted by kind",
         doc="Per-leader-kind (s0, T) overriding (idm_s0, idm_T), or (stop_line_gap, idm_T) for stop "
         "signals; kinds not listed keep those defaults (see idm_gap_for).",
+    )
+    envelope_enabled: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="SPEC §5 F-c (raw IDM is not safe: the dispatched speed is min(IDM, envelope)); argus_kernel",
+        doc="Clamp the mitigator's speed by the verified braking envelope (argus_kernel/envelope.py).",
+    )
+    envelope_b_ego: float = _param(
+        8.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0, low_open=True),
+        source="SPEC §5 F-c stated bound (issue 4: ego brakes at most 8 m/s²)",
+        doc="Guaranteed ego braking b_ego the envelope relies on (≤ the physical braking).",
+    )
+    envelope_B_lead: float = _param(
+        8.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0, low_open=True),
+        source="SPEC §5 F-c stated bound (issue 4: leader brakes at up to 8 m/s²)",
+        doc="Maximum leader braking B_lead the envelope guards against; must be ≥ envelope_b_ego.",
+    )
+    envelope_a_max: float = _param(
+        4.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0),
+        source="SPEC §5 F-c stated bound (issue 6 actuator limit: accel ≤ 4 m/s²)",
+        doc="Worst-case ego acceleration during the frame of latency.",
+    )
+    envelope_margin: float = _param(
+        0.5, unit="m", rng=FieldRange("float", 0.0, 20.0, low_open=True),
+        source="SPEC §5 F-c (VERIFICATION-NOTES: tight at zero margin, use a margin > 0)",
+        doc="Gap kept in reserve by Φ_safe.",
     )
     # --- runtime ------------------------------------------------------------------------------------------
     frame_budget_ms: float = _param(
@@ -322,6 +354,12 @@ class KernelConfig:
         bad = gate_domain_violation(self.M, self.N, self.R, self.l)  # (3) gate domain
         if bad is not None:
             raise ConfigError(*bad)
+        if not isinstance(self.envelope_enabled, bool):
+            raise ConfigError("envelope_enabled", f"envelope_enabled must be a bool, got {self.envelope_enabled!r}")
+        if self.envelope_B_lead < self.envelope_b_ego:
+            raise ConfigError("envelope_B_lead", "envelope_B_lead must be ≥ envelope_b_ego, or Φ_safe is not "
+                              f"invariant (VERIFICATION-NOTES), got {self.envelope_B_lead!r} < "
+                              f"{self.envelope_b_ego!r}")
         if not self.stop_line_gap < self.stop_region_size:  # (4) cross-field
             raise ConfigError("stop_line_gap", f"stop_line_gap must be < stop_region_size = "
                               f"{self.stop_region_size!r} so the ego stops inside the region (SPEC §4), "

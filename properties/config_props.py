@@ -103,6 +103,9 @@ def valid_config_kwargs(draw: st.DrawFn) -> Kwargs:
     kw["stop_line_gap"] = draw(st.floats(min_value=0.0, max_value=min(size, 20.0), exclude_max=True))
     kw["ego_prediction"] = draw(st.sampled_from(EGO_PREDICTION_MODES))
     kw["idm_kind_gaps"] = draw(st.none() | _gaps())
+    kw["envelope_enabled"] = draw(st.booleans())
+    b_ego = kw["envelope_b_ego"]
+    kw["envelope_B_lead"] = draw(st.floats(min_value=b_ego, max_value=FIELD_RANGES["envelope_B_lead"].high))
     return kw
 
 
@@ -157,7 +160,17 @@ def invalid_config_changes() -> st.SearchStrategy[tuple[str, Kwargs]]:
     bad_mode: st.SearchStrategy[Any] = st.one_of(unknown, st.integers(), st.none())
     ego = _one_field("ego_prediction", bad_mode)
     gaps = _one_field("idm_kind_gaps", _bad_gaps())
-    return st.one_of(*per_field, _gate_domain_cases(), _stop_gap_cases(), ego, gaps)
+    envelope = _envelope_cases()
+    flag = _one_field("envelope_enabled", st.integers() | st.none() | st.text(max_size=3))
+    return st.one_of(*per_field, _gate_domain_cases(), _stop_gap_cases(), ego, gaps, envelope, flag)
+
+
+@st.composite
+def _envelope_cases(draw: st.DrawFn) -> tuple[str, Kwargs]:
+    """envelope_B_lead < envelope_b_ego (SPEC §5 F-c: Φ_safe is not invariant then)."""
+    b_ego = draw(st.floats(min_value=0.02, max_value=50.0))
+    b_lead = draw(st.floats(min_value=0.01, max_value=b_ego, exclude_max=True))
+    return "envelope_B_lead", {"envelope_b_ego": b_ego, "envelope_B_lead": b_lead}
 
 
 def _expect_config_error(field: str, kwargs: Kwargs, base: KernelConfig | None = None) -> ConfigError:
@@ -241,6 +254,10 @@ def _context(name: str, value: Any) -> Kwargs:
         return {"stop_region_size": value, "stop_line_gap": 0.0}
     if name == "stop_line_gap":
         return {"stop_line_gap": value, "stop_region_size": FIELD_RANGES["stop_region_size"].high}
+    if name == "envelope_b_ego":
+        return {"envelope_b_ego": value, "envelope_B_lead": FIELD_RANGES["envelope_B_lead"].high}
+    if name == "envelope_B_lead":
+        return {"envelope_B_lead": value, "envelope_b_ego": math.ulp(0.0)}  # the least admissible b_ego
     return {name: value}
 
 

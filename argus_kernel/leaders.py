@@ -1,0 +1,133 @@
+"""Leading-actor augmentation (paper §Hazard Mitigator "Leading Actor Augmentation"; SPEC §4).
+
+Leaders of the ego along its (rerouted) path:
+
+* the nearest vehicle ahead whose box reaches into the path corridor (the path widened by half the ego
+  width on each side);
+* every actor the monitor predicts to collide with the ego within the horizon (its colliders);
+* every static obstacle in the corridor;
+* every active stop-signal region in the corridor: a virtual static leader standing at the stop line, with
+  standstill gap `stop_line_gap` so that the ego stops inside the region;
+* when rerouting found no path, the blockage itself (a virtual static leader).
+
+For each leader: the net gap along the path (path distance to the leader's projection minus the ego's
+half length and the leader's half extent along the path; never below 0) and its speed along the path
+(speed · cos of its heading relative to the path there). Runtime: standard library and numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from argus_kernel.scene import Actor, ActorKind, EgoState, StopSignal
+
+__all__ = ["Leader", "PathFrame", "find_leaders"]
+
+
+@dataclass(frozen=True)
+class Leader:
+    """One leading actor: what the IDM needs (SPEC §4) and why it leads."""
+
+    id: int | str
+    kind: str  # "vehicle" | "pedestrian" | "static" | "stop_sign" | "red_light" | "blockage"
+    gap: float  # net gap along the path (m), ≥ 0
+    speed: float  # leader speed along the path (m/s), ≥ 0
+    reason: str  # "corridor" | "collider" | "signal" | "blockage"
+
+
+class PathFrame:
+    """Arc-length coordinates along a polyline path that starts at the ego."""
+
+    def __init__(self, points: np.ndarray) -> None:
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        if pts.shape[0] < 2:
+            step = np.array([[1e-3, 0.0]])
+            pts = np.vstack([pts, pts + step]) if pts.shape[0] == 1 else np.array([[0.0, 0.0], [1e-3, 0.0]])
+        seg = np.diff(pts, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        keep = length > 1e-9
+        if not keep.any():
+            keep[0] = True
+            seg[0] = (1e-3, 0.0)
+            length[0] = 1e-3
+        self.start = pts[:-1][keep]
+        self.seg = seg[keep]
+        self.len = length[keep]
+        self.s0 = np.concatenate([[0.0], np.cumsum(self.len)[:-1]])
+        self.total = float(self.s0[-1] + self.len[-1])
+        self.dir = self.seg / self.len[:, None]
+
+    def project(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s along the path, lateral distance, path heading) of points (vectorised over points × segments).
+
+        Points beyond the path's end are projected on the extension of the last segment (s > total)."""
+        px = np.asarray(x, dtype=float)[:, None] - self.start[None, :, 0]
+        py = np.asarray(y, dtype=float)[:, None] - self.start[None, :, 1]
+        u = px * self.dir[None, :, 0] + py * self.dir[None, :, 1]
+        hi = np.broadcast_to(self.len[None, :], u.shape).copy()
+        hi[:, -1] = np.inf  # extend the last segment
+        lo = np.zeros_like(u)
+        lo[:, 0] = -np.inf  # and the first one backwards (points behind the ego)
+        uc = np.clip(u, lo, hi)
+        dx = px - uc * self.dir[None, :, 0]
+        dy = py - uc * self.dir[None, :, 1]
+        d = np.hypot(dx, dy)
+        k = np.argmin(d, axis=1)
+        rows = np.arange(len(k))
+        heading = np.arctan2(self.dir[k, 1], self.dir[k, 0])
+        return self.s0[k] + uc[rows, k], d[rows, k], heading
+
+
+def _extent_along(length: float, width: float, rel: float) -> float:
+    """Half extent of a box along a direction at relative angle `rel` to its heading."""
+    return 0.5 * (abs(math.cos(rel)) * length + abs(math.sin(rel)) * width)
+
+
+def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], colliders: tuple[int | str, ...],
+                 signals: tuple[StopSignal, ...], active_signal_ids: tuple[int | str, ...],
+                 blockage: tuple[float, float] | None, *, stop_region_size: float) -> list[Leader]:
+    """The leaders of SPEC §4 for the ego following `path` (see module docstring)."""
+    frame = PathFrame(path)
+    half_w = 0.5 * ego.width
+    half_l = 0.5 * ego.length
+    leaders: list[Leader] = []
+    collider_set = set(colliders)
+    if actors:
+        xs = np.array([a.x for a in actors])
+        ys = np.array([a.y for a in actors])
+        s, lat, ph = frame.project(xs, ys)
+        nearest_vehicle: Leader | None = None
+        for j, a in enumerate(actors):
+            rel = a.heading - float(ph[j])
+            along = _extent_along(a.length, a.width, rel)
+            across = _extent_along(a.length, a.width, rel + math.pi / 2)
+            in_corridor = float(lat[j]) <= half_w + across and float(s[j]) + along > 0.0
+            gap = max(0.0, float(s[j]) - half_l - along)
+            speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
+            kind = {ActorKind.VEHICLE: "vehicle", ActorKind.PEDESTRIAN: "pedestrian",
+                    ActorKind.STATIC: "static"}.get(a.kind, "vehicle")  # type: ignore[call-overload]
+            if a.id in collider_set:
+                if float(s[j]) + along <= 0.0:  # behind the ego along the path: use the direct distance
+                    gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
+                leaders.append(Leader(a.id, kind, gap, speed, "collider"))
+            elif in_corridor and kind == "static":
+                leaders.append(Leader(a.id, kind, gap, 0.0, "corridor"))
+            elif in_corridor and (nearest_vehicle is None or gap < nearest_vehicle.gap):
+                nearest_vehicle = Leader(a.id, kind, gap, speed, "corridor")
+        if nearest_vehicle is not None:
+            leaders.append(nearest_vehicle)
+    active = set(active_signal_ids)
+    sigs = [g for g in signals if g.id in active]
+    if sigs:
+        s, lat, _ = frame.project(np.array([g.x for g in sigs]), np.array([g.y for g in sigs]))
+        for j, g in enumerate(sigs):
+            if float(lat[j]) <= 0.5 * stop_region_size + half_w and float(s[j]) > 0.0:
+                kind = "stop_sign" if g.kind.name == "STOP_SIGN" else "red_light"  # type: ignore[union-attr]
+                leaders.append(Leader(g.id, kind, max(0.0, float(s[j]) - half_l), 0.0, "signal"))
+    if blockage is not None:
+        s, _, _ = frame.project(np.array([blockage[0]]), np.array([blockage[1]]))
+        leaders.append(Leader("blockage", "blockage", max(0.0, float(s[0]) - half_l), 0.0, "blockage"))
+    return leaders
