@@ -81,6 +81,10 @@ class PathFrame:
         return self.s0[k] + uc[rows, k], d[rows, k], heading
 
 
+_KIND_NAME: dict[ActorKind | str, str] = {ActorKind.VEHICLE: "vehicle", ActorKind.PEDESTRIAN: "pedestrian",
+                                          ActorKind.STATIC: "static"}
+
+
 def _extent_along(length: float, width: float, rel: float) -> float:
     """Half extent of a box along a direction at relative angle `rel` to its heading."""
     return 0.5 * (abs(math.cos(rel)) * length + abs(math.sin(rel)) * width)
@@ -107,8 +111,7 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
             in_corridor = float(lat[j]) <= half_w + across and float(s[j]) + along > 0.0
             gap = max(0.0, float(s[j]) - half_l - along)
             speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
-            kind = {ActorKind.VEHICLE: "vehicle", ActorKind.PEDESTRIAN: "pedestrian",
-                    ActorKind.STATIC: "static"}.get(a.kind, "vehicle")  # type: ignore[call-overload]
+            kind = _KIND_NAME.get(a.kind, "vehicle")
             if a.id in collider_set:
                 if float(s[j]) + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
