@@ -55,12 +55,21 @@ def _verify(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     import importlib
 
-    names = ["gate", "monitor"] if args.component == "all" else [args.component]
+    names = ["gate", "monitor", "rerouting", "mitigator"] if args.component == "all" else [args.component]
     for name in names:
         module = importlib.import_module(f"benchmarks.{name}")
         result = module.run()
         print(json.dumps(result, indent=2) if args.json else module.report(result))
     return 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from argus_kernel.audit import replay
+
+    result = replay(args.log)
+    where = f" (line {result.line})" if result.line is not None else ""
+    print(f"{'OK' if result.ok else 'FAIL'}: {result.message}{where}")
+    return 0 if result.ok else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -70,8 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true", help="print a JSON list of claim records")
     v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     v.set_defaults(func=_verify)
+    r = sub.add_parser("replay", help="re-execute an audit log and check it is bit-identical and untampered")
+    r.add_argument("log", help="the JSON Lines audit log written with ArgusKernel(audit_path=...)")
+    r.set_defaults(func=_replay)
     b = sub.add_parser("bench", help="run a shipped benchmark")
-    b.add_argument("component", nargs="?", default="all", choices=["all", "gate", "monitor"])
+    b.add_argument("component", nargs="?", default="all", choices=["all", "gate", "monitor", "rerouting", "mitigator"])
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_bench)
     return parser

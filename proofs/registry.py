@@ -16,11 +16,13 @@ Provider = Callable[..., list[ClaimResult]]
 def providers() -> list[tuple[str, Provider]]:
     """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
     from proofs.enlargement import run_enlargement_claim
+    from proofs.fc_proofs import run_fc_claims
 
     return [
         ("takeover gate G1–G8", run_gate_claims),
         ("hazard monitor F-b", run_monitor_claims),
         ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),
+        ("mitigator F-c", run_fc_claims),
     ]
 
 

@@ -65,9 +65,11 @@ def test_verify_cli_json_reports_every_claim_with_its_expected_outcome() -> None
         assert c["status"] == "PROVED" and c["assumptions"] and c["seconds"] >= 0
         assert "M ≤ 32" in c["bound"]
     expected = {"F-b": "REFUTED", "F-b.prediction": "EVIDENCED", "F-b.eventual": "PROVED",
-                "F-b.enlargement": "EVIDENCED"}
+                "F-b.enlargement": "EVIDENCED", "F-c.envelope": "PROVED", "F-c.raw-idm": "REFUTED",
+                "F-c.envelope-idm": "PROVED", "F-c.no-stall": "PROVED", "F-c.static-leader-stall": "REFUTED"}
     for cid, status in expected.items():
         c = claims[cid]
         assert c["status"] == status == c["expected"] and c["holds"] and c["assumptions"], cid
-    assert claims["F-b"]["counterexamples"], "a refutation must carry its counterexample"
+    for cid in ("F-b", "F-c.raw-idm", "F-c.static-leader-stall"):
+        assert claims[cid]["counterexamples"], f"the refutation {cid} must carry its counterexample"
     assert all(c["holds"] for c in claims.values())

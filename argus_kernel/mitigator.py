@@ -1,0 +1,108 @@
+"""The hazard mitigator (paper §Hazard Mitigator: Algorithm 1 "Waypoint Rerouting" and "Leading Actor
+Augmentation"; SPEC §4), with the verified braking envelope of SPEC §5 F-c.
+
+Every mitigator frame (rerouting is redone at every frame; the public release's "once per route" is a bug):
+
+1. `argus_kernel.rerouting.reroute`: Bézier reference path to the nav point, occupancy grid, A* detours,
+   smoothing re-checked against the grid; with no path the waypoints stop at the blockage.
+2. `argus_kernel.leaders.find_leaders`: corridor leader, the monitor's predicted colliders, static obstacles,
+   active stop-signal regions (virtual leader at the stop line), the blockage.
+3. Speed: per leader v_i = max(0, v + dt · a_IDM(v, s_i, Δv_i)) with the leader kind's (s0, T); free road
+   v_free = max(0, v + dt · a(1 − (v/v0)^δ)); the IDM speed is the minimum. The dispatched speed is
+   min(IDM speed, envelope) where the envelope (`argus_kernel.envelope.envelope_speed`, proved in
+   `proofs/fc_proofs.py`) is the minimum over leaders of the largest command that keeps Φ_safe invariant.
+   The raw IDM alone is not safe (F-c.raw-idm, REFUTED); with `envelope_enabled=False` it is used alone.
+
+Runtime imports: standard library and numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from argus_kernel.config import KernelConfig
+from argus_kernel.envelope import envelope_speed
+from argus_kernel.idm import idm_acceleration, idm_free_acceleration
+from argus_kernel.leaders import Leader, find_leaders
+from argus_kernel.monitor import MonitorResult
+from argus_kernel.rerouting import Reroute, reroute
+from argus_kernel.scene import Frame, Trajectory
+
+__all__ = ["HazardMitigator", "MitigatorPlan"]
+
+_GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static", "blockage": "static",
+             "stop_sign": "stop_sign", "red_light": "red_light"}
+
+
+@dataclass(frozen=True)
+class MitigatorPlan:
+    """The mitigator's trajectory for one frame and why (for the audit record)."""
+
+    trajectory: Trajectory
+    speed: float
+    idm_speed: float
+    envelope_speed: float | None
+    binding: str  # what limits the speed: "free", "idm:<leader id>", "envelope:<leader id>"
+    leaders: tuple[Leader, ...]
+    reroute: Reroute
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "speed": self.speed, "idm_speed": self.idm_speed, "envelope_speed": self.envelope_speed,
+            "binding": self.binding, "blocked": self.reroute.blocked,
+            "blockage": list(self.reroute.blockage) if self.reroute.blockage else None,
+            "leaders": [{"id": lead.id, "kind": lead.kind, "gap": lead.gap, "speed": lead.speed,
+                         "reason": lead.reason} for lead in self.leaders],
+        }
+
+
+class HazardMitigator:
+    """Stateless per frame (SPEC §4): `plan(frame, monitor_result)` → `MitigatorPlan`."""
+
+    def __init__(self, config: KernelConfig | None = None) -> None:
+        self.config = config or KernelConfig()
+
+    def speed(self, v: float, leaders: tuple[Leader, ...] | list[Leader],
+              speed_limit: float) -> tuple[float, float, float | None, str]:
+        """(dispatched speed, IDM speed, envelope speed or None, binding constraint) for ego speed v."""
+        cfg = self.config
+        dt = cfg.dt
+        v0 = max(cfg.idm_v0_factor * speed_limit, 0.1)  # a speed limit of 0 would divide by zero
+        best = max(0.0, v + dt * idm_free_acceleration(v, v0=v0, a=cfg.idm_a, delta=cfg.idm_delta))
+        binding = "free"
+        for lead in leaders:
+            s0, T = cfg.idm_gap_for(_GAP_KIND.get(lead.kind, "static"))
+            a = idm_acceleration(v, lead.gap, v - lead.speed, v0=v0, s0=s0, T=T, a=cfg.idm_a, b=cfg.idm_b,
+                                 delta=cfg.idm_delta)
+            vi = max(0.0, v + dt * a)
+            if vi < best:
+                best, binding = vi, f"idm:{lead.id}"
+        idm_speed = best
+        env: float | None = None
+        if cfg.envelope_enabled:
+            for lead in leaders:
+                e = envelope_speed(v, lead.gap, lead.speed, dt=dt, b_ego=cfg.envelope_b_ego,
+                                   B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max,
+                                   margin=cfg.envelope_margin)
+                if env is None or e < env:
+                    env = e
+                if e < best:
+                    best, binding = e, f"envelope:{lead.id}"
+        if best > cfg.max_speed:
+            best, binding = cfg.max_speed, "max_speed"
+        return best, idm_speed, env, binding
+
+    def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:
+        """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4)."""
+        cfg = self.config
+        ego = frame.ego
+        rr = reroute(ego, frame.nav_point, frame.scene, cfg, boundary_inflation=cfg.road_boundary_inflation)
+        leaders = tuple(find_leaders(ego, rr.waypoints, frame.scene.actors, monitor.colliders,
+                                     frame.scene.stop_signals, monitor.active_signals,
+                                     rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size))
+        speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
+        v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
+        speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
+        waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
+        return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)
