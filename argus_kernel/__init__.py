@@ -9,6 +9,8 @@ from __future__ import annotations
 from argus_kernel.config import ConfigError, KernelConfig
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import GateSnapshot, TakeoverGate
+from argus_kernel.idm import idm_acceleration
+from argus_kernel.kernel import ArgusKernel
 from argus_kernel.scene import (
     Actor,
     ActorKind,
@@ -27,6 +29,7 @@ from argus_kernel.scene import (
 __all__ = [
     "Actor",
     "ActorKind",
+    "ArgusKernel",
     "ConfigError",
     "Control",
     "Decision",
@@ -43,6 +46,7 @@ __all__ = [
     "StopSignal",
     "TakeoverGate",
     "Trajectory",
+    "idm_acceleration",
 ]
 
 __version__ = "0.1.0"

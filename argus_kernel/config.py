@@ -327,6 +327,11 @@ class KernelConfig:
         source="SPEC §5 F-c (VERIFICATION-NOTES: tight at zero margin, use a margin > 0)",
         doc="Gap kept in reserve by Φ_safe.",
     )
+    max_speed: float = _param(
+        50.0, unit="m/s", rng=FieldRange("float", 0.0, 150.0, low_open=True),
+        source=f"{_SRC_CHOICE} (SPEC §6 'absurd' inputs; issue 5: dispatched speeds in [0, v_max])",
+        doc="v_max: an ego speed or ADS desired speed above it is an input error; no dispatched speed exceeds it.",
+    )
     # --- runtime ------------------------------------------------------------------------------------------
     frame_budget_ms: float = _param(
         50.0, unit="ms", rng=FieldRange("float", 0.0, 1000.0, low_open=True),

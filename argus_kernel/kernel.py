@@ -1,0 +1,193 @@
+"""`ArgusKernel.step`: monitor → gate → dispatch (SPEC §1, §2, §6; paper §Approach Overview).
+
+Per frame: validate the input; evaluate the ADS trajectory with the hazard monitor (always the ADS's,
+also during a takeover, paper §Takeover Gate); step the takeover gate with the flags; dispatch the ADS
+trajectory or the mitigator's (which uses the monitor's predicted colliders). The audit record holds what
+is needed to audit and replay the frame.
+
+Fail-safe (SPEC §6): in the default mode `step` never raises. A frame with input errors is recorded with
+the reasons in `record["input_errors"]`, the gate is fed hazard flags, and the mitigator's most
+conservative action is dispatched: a straight stop trajectory along the ego's heading, braking at
+`ref_max_brake` (no rerouting on data known to be wrong). With `strict=True` the kernel raises
+`InputError` naming the fields instead.
+Timings are measured for the record only; no decision reads the clock.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+
+from argus_kernel.audit import AuditLog, canonical
+from argus_kernel.config import KernelConfig
+from argus_kernel.control import Control, HazardFlags
+from argus_kernel.gate import TakeoverGate
+from argus_kernel.mitigator import HazardMitigator
+from argus_kernel.monitor import HazardMonitor
+from argus_kernel.scene import Decision, Frame, InputError, Trajectory
+
+__all__ = ["ArgusKernel", "frame_input_errors"]
+
+_ABSURD = 1e6  # |coordinate| beyond 1000 km is treated as an input error
+
+
+def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf) -> list[str]:
+    """Every reason this frame is not usable (SPEC §6), each naming the field."""
+    if not isinstance(frame, Frame):
+        return [f"frame: must be a Frame, got {type(frame).__name__}"]
+    errors = list(frame.problems("frame"))
+    if last_t is not None and isinstance(frame.t, int) and frame.t != last_t + 1:
+        errors.append(f"frame.t: must be {last_t + 1} (consecutive), got {frame.t}")
+    coords = [("frame.ego", frame.ego.x, frame.ego.y)] + [
+        (f"frame.scene.actors[{j}]", a.x, a.y) for j, a in enumerate(frame.scene.actors)
+    ]
+    for where, x, y in coords:
+        if math.isfinite(x) and math.isfinite(y) and max(abs(x), abs(y)) > _ABSURD:
+            errors.append(f"{where}: coordinates beyond {_ABSURD:g} m are absurd, got ({x!r}, {y!r})")
+    wps = frame.ads.waypoints
+    if wps.size and np.isfinite(wps).all() and float(np.abs(wps).max()) > _ABSURD:
+        errors.append(f"frame.ads.waypoints: coordinates beyond {_ABSURD:g} m are absurd")
+    speeds = frame.ads.speeds()
+    if speeds.size and np.isfinite(speeds).all() and float(speeds.max()) > max_speed:
+        errors.append(f"frame.ads.speed: above v_max = {max_speed:g} m/s, got {float(speeds.max())!r}")
+    if math.isfinite(frame.ego.speed) and frame.ego.speed > max_speed:
+        errors.append(f"frame.ego.speed: above v_max = {max_speed:g} m/s, got {frame.ego.speed!r}")
+    return errors
+
+
+class ArgusKernel:
+    """The runtime safety kernel (SPEC §1): `step(frame) -> Decision`, `reset()`, `close()`."""
+
+    def __init__(self, config: KernelConfig | None = None, *, strict: bool = False,
+                 audit_path: str | None = None) -> None:
+        self.config = config if config is not None else KernelConfig()
+        self.strict = strict
+        self.gate = TakeoverGate.from_config(self.config)
+        self.monitor = HazardMonitor(self.config)
+        self.mitigator = HazardMitigator(self.config)
+        self._last_t: int | None = None
+        self._first = True
+        self._log = AuditLog(audit_path, self.config) if audit_path is not None else None
+
+    # -- lifecycle ----------------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the initial state (gate, monitor memory, frame counter); the log continues."""
+        self.gate.reset()
+        self.monitor.reset()
+        self._last_t = None
+        self._first = True
+        if self._log is not None:
+            self._log.mark_reset()
+
+    def close(self) -> None:
+        if self._log is not None:
+            self._log.close()
+
+    def __enter__(self) -> ArgusKernel:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+    # -- one frame ----------------------------------------------------------------------------------------
+    def _stop_trajectory(self, frame: Frame) -> Trajectory:
+        ego = frame.ego
+        ok = all(math.isfinite(q) for q in (ego.x, ego.y, ego.heading))
+        x, y, h = (ego.x, ego.y, ego.heading) if ok else (0.0, 0.0, 0.0)
+        v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
+        v = min(v, self.config.max_speed)
+        speed = max(0.0, v - self.config.dt * self.config.ref_max_brake)
+        return Trajectory([(x + k * math.cos(h), y + k * math.sin(h)) for k in (1.0, 2.0, 3.0)], speed)
+
+    def step(self, frame: Frame) -> Decision:
+        """Evaluate, gate and dispatch one frame (see the module docstring)."""
+        t_start = time.perf_counter_ns()
+        errors = frame_input_errors(frame, self._last_t, self.config.max_speed)
+        if errors and self.strict:
+            raise InputError(errors)
+        if not isinstance(frame, Frame):  # nothing of it is usable
+            t_next = self._last_t + 1 if self._last_t is not None else 0
+            frame = Frame(t_next, None, None, None, None)
+        timings: dict[str, float] = {}
+        reasons: list[str] = []
+        result = None
+        t0 = time.perf_counter_ns()
+        try:
+            result = self.monitor.evaluate(frame)
+        except Exception as err:  # fail-safe: the kernel must not raise in the default mode
+            errors.append(f"monitor: {type(err).__name__}: {err}")
+        timings["monitor_ms"] = (time.perf_counter_ns() - t0) / 1e6
+        hazardous = HazardFlags(collision=True, signal=True, stall=False)
+        flags = hazardous if errors or result is None else result.flags
+        t0 = time.perf_counter_ns()
+        gate_control = self.gate.step(flags)
+        timings["gate_ms"] = (time.perf_counter_ns() - t0) / 1e6
+        controller = gate_control
+        if errors:
+            controller = Control.MITIGATOR
+            reasons.append("input errors: the mitigator drives (SPEC §6)")
+        plan_json: dict[str, Any] | None = None
+        if controller is Control.MITIGATOR:
+            t0 = time.perf_counter_ns()
+            trajectory = self._stop_trajectory(frame)
+            if errors:
+                reasons.append("input errors: conservative stop trajectory, no rerouting on bad data")
+            elif result is not None:
+                try:
+                    plan = self.mitigator.plan(frame, result)
+                    if not plan.trajectory.problems():
+                        trajectory = plan.trajectory
+                        plan_json = plan.to_json()
+                    else:
+                        reasons.append("mitigator trajectory unusable: stop trajectory")
+                except Exception as err:
+                    errors.append(f"mitigator: {type(err).__name__}: {err}")
+                    reasons.append("mitigator failed: stop trajectory")
+            timings["mitigator_ms"] = (time.perf_counter_ns() - t0) / 1e6
+            if gate_control is Control.MITIGATOR:
+                reasons.append("takeover gate: mitigator in control")
+        else:
+            trajectory = frame.ads
+        if isinstance(frame.t, int):
+            self._last_t = frame.t if self._last_t is None or not errors else max(self._last_t + 1, frame.t)
+        collision_frame = result.collision_frame if result is not None else None
+        record = self._record(frame, errors, flags, collision_frame, controller, trajectory, reasons, result,
+                              plan_json)
+        timings["step_ms"] = (time.perf_counter_ns() - t_start) / 1e6
+        budget = self.config.frame_budget_ms
+        record["timings"] = timings
+        record["overrun"] = timings["step_ms"] > budget
+        if self._log is not None:
+            self._log.append(record)
+        self._first = False
+        return Decision(controller, trajectory, flags, collision_frame, record)
+
+    def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
+                controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
+                plan_json: dict[str, Any] | None) -> dict[str, Any]:
+        frame_json = frame.to_json()
+        digest = hashlib.sha256(canonical(frame_json).encode()).hexdigest()
+        rec: dict[str, Any] = {
+            "t": frame.t,
+            "input_digest": digest,
+            "input_errors": errors,
+            "flags": {"collision": flags.collision, "signal": flags.signal, "stall": flags.stall},
+            "collision_frame": collision_frame,
+            "controller": controller.name,
+            "gate": self.gate.snapshot().to_json(),
+            "reasons": reasons,
+            "monitor": result.to_json() if result is not None else None,
+            "mitigator": plan_json,
+            "trajectory": trajectory.to_json(),
+            "frame": frame_json,
+        }
+        if self._first:
+            rec["initial_state_check"] = "F-a: s_0 ∈ Φ_safe is an assumption; checked against the leaders " \
+                                         "when the mitigator first plans"
+        return rec
