@@ -22,7 +22,7 @@ from argus_kernel.config import KernelConfig
 __all__ = ["FORMAT", "AuditLog", "ReplayResult", "canonical", "replay"]
 
 FORMAT = "argus-kernel-audit/1"
-_VOLATILE = ("timings", "overrun")
+_VOLATILE = ("timings", "overrun", "frame")  # not part of the decision (the frame is the input)
 
 
 def canonical(obj: Any) -> str:

@@ -13,7 +13,10 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["main"]
+__all__ = ["BENCHMARKS", "main"]
+
+#: The shipped benchmarks (modules of the `benchmarks` package), in `bench all` order.
+BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel")
 
 
 def _progress(quiet: bool) -> Any:
@@ -55,7 +58,7 @@ def _verify(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     import importlib
 
-    names = ["gate", "monitor", "rerouting", "mitigator"] if args.component == "all" else [args.component]
+    names = list(BENCHMARKS) if args.component == "all" else [args.component]
     for name in names:
         module = importlib.import_module(f"benchmarks.{name}")
         result = module.run()
@@ -83,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("log", help="the JSON Lines audit log written with ArgusKernel(audit_path=...)")
     r.set_defaults(func=_replay)
     b = sub.add_parser("bench", help="run a shipped benchmark")
-    b.add_argument("component", nargs="?", default="all", choices=["all", "gate", "monitor", "rerouting", "mitigator"])
+    b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS])
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_bench)
     return parser

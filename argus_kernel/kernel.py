@@ -23,24 +23,90 @@ from typing import Any
 
 import numpy as np
 
-from argus_kernel.audit import AuditLog, canonical
+from argus_kernel.audit import AuditLog
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import TakeoverGate
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor
-from argus_kernel.scene import Decision, Frame, InputError, Trajectory
+from argus_kernel.scene import (
+    ActorKind,
+    Decision,
+    EgoState,
+    Frame,
+    InputError,
+    NavPoint,
+    Scene,
+    SignalKind,
+    SignalState,
+    Trajectory,
+)
 
 __all__ = ["ArgusKernel", "frame_input_errors"]
 
 _ABSURD = 1e6  # |coordinate| beyond 1000 km is treated as an input error
 
 
+def _fast_valid(frame: Frame) -> bool:
+    """A vectorised screen: True only if `frame.problems()` would find nothing (tested against it in
+    tests/test_kernel_fuzz.py); False means "run the full check"."""
+    ego, ads, scene, nav = frame.ego, frame.ads, frame.scene, frame.nav_point
+    if not (isinstance(ego, EgoState) and isinstance(ads, Trajectory) and isinstance(scene, Scene)
+            and isinstance(nav, NavPoint) and isinstance(frame.t, int) and not isinstance(frame.t, bool)
+            and 0 <= frame.t < 2**63):
+        return False
+    if frame._issues or ego._issues or ads._issues or scene._issues or nav._issues:
+        return False
+    e = (ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, nav.x, nav.y, nav.heading,
+         scene.speed_limit)
+    if not all(map(math.isfinite, e)) or ego.speed < 0 or ego.length <= 0 or ego.width <= 0 \
+            or scene.speed_limit <= 0:
+        return False
+    acts = scene.actors
+    if acts:
+        if any(a._issues or not isinstance(a.kind, ActorKind) for a in acts):
+            return False
+        arr = np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in acts])
+        if not (np.isfinite(arr).all() and (arr[:, 3] >= 0).all() and (arr[:, 4:] > 0).all()):
+            return False
+        if len({a.id for a in acts}) != len(acts):
+            return False
+    sigs = scene.stop_signals
+    if sigs and (any(g._issues or not isinstance(g.kind, SignalKind) or not isinstance(g.state, SignalState)
+                     or not (math.isfinite(g.x) and math.isfinite(g.y) and math.isfinite(g.heading))
+                     for g in sigs) or len({g.id for g in sigs}) != len(sigs)):
+        return False
+    for b in scene.road_boundaries:
+        if b.ndim != 2 or b.shape[0] < 2 or b.shape[1] != 2 or not np.isfinite(b).all():
+            return False
+    wps, speeds = ads.waypoints, ads.speeds()
+    return bool(wps.shape[0] > 0 and np.isfinite(wps).all() and speeds.shape == (wps.shape[0],)
+                and np.isfinite(speeds).all() and (speeds >= 0).all())
+
+
+def frame_digest(frame: Frame) -> str:
+    """SHA-256 of the frame's exact content (floats bit for bit), for `record["input_digest"]`."""
+    h = hashlib.sha256()
+    e, n = frame.ego, frame.nav_point
+    h.update(repr((frame.t, e.x, e.y, e.heading, e.speed, e.length, e.width, n.x, n.y, n.heading,
+                   frame.scene.speed_limit)).encode())
+    h.update(repr([(a.id, str(a.kind)) for a in frame.scene.actors]).encode())
+    h.update(np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
+                      dtype=np.float64).tobytes())
+    h.update(repr([(g.id, str(g.kind), g.x, g.y, g.heading, str(g.state)) for g in frame.scene.stop_signals])
+             .encode())
+    for b in frame.scene.road_boundaries:
+        h.update(np.ascontiguousarray(b, dtype=np.float64).tobytes() + b"|")
+    h.update(np.ascontiguousarray(frame.ads.waypoints, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(frame.ads.speeds(), dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
 def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf) -> list[str]:
     """Every reason this frame is not usable (SPEC §6), each naming the field."""
     if not isinstance(frame, Frame):
         return [f"frame: must be a Frame, got {type(frame).__name__}"]
-    errors = list(frame.problems("frame"))
+    errors = [] if _fast_valid(frame) else list(frame.problems("frame"))
     if last_t is not None and isinstance(frame.t, int) and frame.t != last_t + 1:
         errors.append(f"frame.t: must be {last_t + 1} (consecutive), got {frame.t}")
     coords = [("frame.ego", frame.ego.x, frame.ego.y)] + [
@@ -171,8 +237,11 @@ class ArgusKernel:
     def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
                 controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
                 plan_json: dict[str, Any] | None) -> dict[str, Any]:
-        frame_json = frame.to_json()
-        digest = hashlib.sha256(canonical(frame_json).encode()).hexdigest()
+        frame_json = frame.to_json() if self._log is not None else None  # the log needs it for replay
+        try:
+            digest = frame_digest(frame)
+        except Exception:  # a frame too broken to hash is hashed through its repr
+            digest = hashlib.sha256(repr(frame).encode()).hexdigest()
         rec: dict[str, Any] = {
             "t": frame.t,
             "input_digest": digest,
@@ -185,8 +254,9 @@ class ArgusKernel:
             "monitor": result.to_json() if result is not None else None,
             "mitigator": plan_json,
             "trajectory": trajectory.to_json(),
-            "frame": frame_json,
         }
+        if frame_json is not None:
+            rec["frame"] = frame_json
         if self._first:
             rec["initial_state_check"] = "F-a: s_0 ∈ Φ_safe is an assumption; checked against the leaders " \
                                          "when the mitigator first plans"

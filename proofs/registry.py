@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 from proofs.claims import ClaimResult
@@ -17,17 +18,22 @@ def providers() -> list[tuple[str, Provider]]:
     """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
     from proofs.enlargement import run_enlargement_claim
     from proofs.fc_proofs import run_fc_claims
+    from proofs.fd_claim import run_fd_claim
 
     return [
         ("takeover gate G1–G8", run_gate_claims),
         ("hazard monitor F-b", run_monitor_claims),
         ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),
         ("mitigator F-c", run_fc_claims),
+        ("gate latency F-d", run_fd_claim),
     ]
 
 
 def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None) -> list[ClaimResult]:
     results: list[ClaimResult] = []
     for _name, fn in providers():
-        results += fn(keep_smt2=keep_smt2, progress=progress)
+        if "previous" in inspect.signature(fn).parameters:
+            results += fn(keep_smt2=keep_smt2, progress=progress, previous=list(results))
+        else:
+            results += fn(keep_smt2=keep_smt2, progress=progress)
     return results

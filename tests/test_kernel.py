@@ -123,3 +123,14 @@ def test_audit_log_one_byte_edit_is_reported_at_that_record(tmp_path: Path) -> N
     log.write_text("\n".join(lines), encoding="utf-8")
     r = replay(str(log))
     assert not r.ok and r.line == target + 1, r
+
+
+def test_audit_log_of_10000_frames_replays_bit_identically(tmp_path: Path) -> None:
+    """Issue 5 acceptance: a 10,000-frame log replays bit-identically (a quiet road keeps this fast)."""
+    log = tmp_path / "long.jsonl"
+    with ArgusKernel(audit_path=str(log)) as k:
+        for t in range(10_000):
+            x = 0.4 * t
+            k.step(frame(t, x=x, actors=(Actor(5, ActorKind.VEHICLE, x + 30.0, 3.5, 0.0, 8.0, 4.9, 2.1),)))
+    r = replay(str(log))
+    assert r.ok and r.frames == 10_000, r

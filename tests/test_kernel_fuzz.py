@@ -60,3 +60,13 @@ def test_long_run_memory_is_flat() -> None:
         if rep in (19, 199):
             peaks.append(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)  # KiB on Linux
     assert peaks[1] - peaks[0] < 5 * 1024, peaks
+
+
+@scaled_settings(ci_examples=1000, thorough_examples=20000)
+@given(f=st.one_of(hostile_frames(), frame_sequences(max_frames=2).map(lambda fs: fs[-1])))
+def test_fast_input_screen_never_passes_a_frame_the_full_check_rejects(f: object) -> None:
+    from argus_kernel.kernel import _fast_valid
+    from argus_kernel.scene import Frame
+
+    if isinstance(f, Frame) and _fast_valid(f):
+        assert f.problems() == []

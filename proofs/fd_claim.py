@@ -1,0 +1,39 @@
+"""F-d gate latency (SPEC §5): G1 (zero-latency takeover, proved in the same `verify` run) together with
+the measured worst-case `ArgusKernel.step` time against the 50 ms frame — EVIDENCED, with the machine."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from proofs.claims import ClaimResult, Status
+
+__all__ = ["run_fd_claim"]
+
+
+def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
+                 previous: list[ClaimResult] | None = None) -> list[ClaimResult]:
+    from benchmarks.kernel import FRAME_MS, run
+
+    if progress:
+        progress("F-d: measuring ArgusKernel.step (16 and 64 actors, ADS and mitigator in control)")
+    t0 = time.perf_counter()
+    bench = run(frames=80)
+    worst = float(bench["worst_step_ms"])
+    g1 = next((r for r in previous or [] if r.id == "G1"), None)
+    g1_ok = g1 is not None and g1.status == "PROVED"
+    far_below = worst <= FRAME_MS / 10.0
+    status: Status = "EVIDENCED" if g1_ok and far_below else "REFUTED"
+    rows = [f"{r['actors']} actors, {r['control']}: median {r['step_ms']['median']:.3f} ms, "
+            f"max {r['step_ms']['max']:.3f} ms" for r in bench["rows"] if "step_ms" in r]
+    return [ClaimResult(
+        id="F-d", statement="If the ADS drives and a takeover is necessary, the gate switches control in the "
+        "same frame (G1) and the whole kernel step takes far less than one frame (≤ 10 % of 50 ms).",
+        status=status, expected="EVIDENCED", seconds=time.perf_counter() - t0,
+        bound=f"measured on {bench['machine']}: worst step {worst:.3f} ms = {worst / FRAME_MS:.1%} of a frame",
+        assumptions=["G1 as proved in this run (" + (g1.status if g1 else "not run") + ").",
+                     "Timing is a measurement on this machine, not a bound: 16 and 64 actors, 80 frames per mode, "
+                     "the ADS and the mitigator in control (benchmarks/kernel.py)."],
+        method="z3 (G1) + measurement (argus-kernel bench kernel)",
+        details=rows, artifacts=["benchmarks/kernel.py", "argus_kernel/kernel.py"],
+    )]
