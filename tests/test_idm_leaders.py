@@ -75,3 +75,19 @@ def test_leaders_stop_line_and_blockage() -> None:
     assert kinds["blockage"].gap == pytest.approx(45.0 - 2.45)
     # inactive signals are not leaders
     assert find_leaders(EGO, PATH, (), (), (sig,), (), None, stop_region_size=3.0) == []
+
+
+def test_release_preset_uses_per_kind_standstill_gaps() -> None:
+    from argus_kernel import KernelConfig
+    from argus_kernel.leaders import Leader
+    from argus_kernel.mitigator import HazardMitigator
+
+    mit = HazardMitigator(KernelConfig.argus_release().replace(envelope_enabled=False))
+    speeds = {kind: mit.speed(5.0, [Leader("x", kind, 7.0, 0.0, "corridor")], 13.9)[1]
+              for kind in ("vehicle", "pedestrian", "red_light", "stop_sign")}
+    # vehicles s0 = 4 m, T = 0.25 s; pedestrians 4 m, 0.1 s; red light 6 m; stop sign 2 m (SPEC §7)
+    assert speeds["red_light"] < speeds["vehicle"] < speeds["pedestrian"] < speeds["stop_sign"]
+    paper = HazardMitigator(KernelConfig().replace(envelope_enabled=False))
+    p = {kind: paper.speed(5.0, [Leader("x", kind, 7.0, 0.0, "corridor")], 13.9)[1]
+         for kind in ("vehicle", "pedestrian")}
+    assert p["vehicle"] == p["pedestrian"]  # one (s0, T) for every kind in the paper preset
