@@ -26,7 +26,9 @@ import numpy as np
 from argus_kernel.audit import AuditLog
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
+from argus_kernel.envelope import phi_safe
 from argus_kernel.gate import TakeoverGate
+from argus_kernel.leaders import find_leaders
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor
 from argus_kernel.scene import (
@@ -258,6 +260,22 @@ class ArgusKernel:
         if frame_json is not None:
             rec["frame"] = frame_json
         if self._first:
-            rec["initial_state_check"] = "F-a: s_0 ∈ Φ_safe is an assumption; checked against the leaders " \
-                                         "when the mitigator first plans"
+            rec["initial_state"] = self._initial_state_check(frame, result, errors)
         return rec
+
+    def _initial_state_check(self, frame: Frame, result: Any, errors: list[str]) -> dict[str, Any]:
+        """F-a (SPEC §5): s_0 ∈ Φ_safe is an assumption; at its first frame the kernel checks it against
+        every leader along the ADS path (corridor, colliders, static obstacles, active stop lines) and
+        reports the outcome. It does not act on it: the gate decides."""
+        if errors or result is None:
+            return {"claim": "F-a", "checked": False, "holds": None, "reason": "input errors"}
+        cfg = self.config
+        path = np.vstack([[frame.ego.x, frame.ego.y], frame.ads.waypoints])
+        leaders = find_leaders(frame.ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
+                               result.active_signals, None, stop_region_size=cfg.stop_region_size)
+        unsafe = [str(lead.id) for lead in leaders
+                  if not phi_safe(frame.ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                                  B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max,
+                                  margin=cfg.envelope_margin)]
+        return {"claim": "F-a", "checked": True, "holds": not unsafe, "leaders": len(leaders),
+                "outside_phi_safe": unsafe}

@@ -134,3 +134,15 @@ def test_audit_log_of_10000_frames_replays_bit_identically(tmp_path: Path) -> No
             k.step(frame(t, x=x, actors=(Actor(5, ActorKind.VEHICLE, x + 30.0, 3.5, 0.0, 8.0, 4.9, 2.1),)))
     r = replay(str(log))
     assert r.ok and r.frames == 10_000, r
+
+
+def test_Fa_initial_state_is_checked_and_reported_at_the_first_frame() -> None:
+    safe = ArgusKernel().step(frame(0, actors=(Actor(1, ActorKind.STATIC, 60.0, 0.0, 0.0, 0.0, 4.5, 2.0),)))
+    assert safe.record["initial_state"] == {"claim": "F-a", "checked": True, "holds": True, "leaders": 1,
+                                            "outside_phi_safe": []}
+    close = ArgusKernel().step(frame(0, actors=(Actor(1, ActorKind.STATIC, 6.0, 0.0, 0.0, 0.0, 4.5, 2.0),)))
+    check = close.record["initial_state"]
+    assert check["holds"] is False and check["outside_phi_safe"] == ["1"]
+    k = ArgusKernel()
+    k.step(frame(0))
+    assert "initial_state" not in k.step(frame(1, x=0.4)).record  # only at the first frame
