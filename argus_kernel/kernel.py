@@ -186,10 +186,11 @@ class ArgusKernel:
         reasons: list[str] = []
         result = None
         t0 = time.perf_counter_ns()
-        try:
-            result = self.monitor.evaluate(frame)
-        except Exception as err:  # fail-safe: the kernel must not raise in the default mode
-            errors.append(f"monitor: {type(err).__name__}: {err}")
+        if not errors:  # a bad frame must not enter the monitor's memory (previous actor states, C^{t−1})
+            try:
+                result = self.monitor.evaluate(frame)
+            except Exception as err:  # fail-safe: the kernel must not raise in the default mode
+                errors.append(f"monitor: {type(err).__name__}: {err}")
         timings["monitor_ms"] = (time.perf_counter_ns() - t0) / 1e6
         hazardous = HazardFlags(collision=True, signal=True, stall=False)
         flags = hazardous if errors or result is None else result.flags

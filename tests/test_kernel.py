@@ -146,3 +146,13 @@ def test_Fa_initial_state_is_checked_and_reported_at_the_first_frame() -> None:
     k = ArgusKernel()
     k.step(frame(0))
     assert "initial_state" not in k.step(frame(1, x=0.4)).record  # only at the first frame
+
+
+def test_a_bad_frame_does_not_poison_the_monitor_memory() -> None:
+    k = ArgusKernel()
+    lead = Actor(3, ActorKind.VEHICLE, 20.0, 0.0, 0.0, 2.0, 4.9, 2.1)
+    k.step(frame(0, actors=(lead,)))
+    bad = k.step(frame(1, x=0.4, actors=(Actor(3, ActorKind.VEHICLE, 20.1, 0.0, 0.0, math.nan, 4.9, 2.1),)))
+    assert bad.record["input_errors"] and bad.record["monitor"] is None
+    good = k.step(frame(2, x=0.8, actors=(Actor(3, ActorKind.VEHICLE, 20.2, 0.0, 0.0, 2.0, 4.9, 2.1),)))
+    assert not good.record["input_errors"] and good.collision_frame is not None  # still predicted
