@@ -180,7 +180,13 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
     t0 = time.perf_counter()
     sample = _sample_prediction(n_examples)
     st = sample["stats"]
-    good = st["prediction_failures"] == 0 and st["eventual_failures"] == 0 and st["with_contacts"] > 0
+    from unittest import mock
+
+    with mock.patch("argus_kernel.monitor.estimate_vehicle_controls", lambda *args: (0.0, 0.0)):
+        wrong = _sample_prediction(min(n_examples, 150))["stats"]  # a monitor that ignores vehicle history
+    caught = wrong["prediction_failures"] > 0
+    good = (st["prediction_failures"] == 0 and st["eventual_failures"] == 0 and st["with_contacts"] > 0
+            and caught)
     status = "EVIDENCED" if good else "REFUTED"
     out.append(ClaimResult(
         id="F-b.prediction", statement="With exact prediction, every true contact at frame j is predicted "
@@ -193,7 +199,9 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
         details=[f"examples {st['examples']}, with contacts {st['with_contacts']}, contact frames {st['contacts']}, "
                  f"prediction failures {st['prediction_failures']}, eventual-flag failures "
                  f"{st['eventual_failures']}, first-frame flag failures (the F-b refutation) "
-                 f"{st['first_frame_failures']}"],
+                 f"{st['first_frame_failures']}",
+                 f"wrong variant (vehicle (a, δ) never estimated): {wrong['prediction_failures']} prediction "
+                 f"failures on {wrong['examples']} scenes — " + ("rejected" if caught else "NOT rejected")],
         artifacts=["properties/monitor_props.py"],
     ))
 

@@ -24,3 +24,15 @@ def test_Fb_eventual_proved_for_the_shipped_rule() -> None:
 def test_Fb_eventual_rejects_the_strict_rule_mutant() -> None:
     proved, cex = prove_eventual_flag(STRICT_RULE_MUTANT, horizon=8)
     assert not proved and cex is not None and "C" in cex
+
+
+def test_Fb_prediction_property_catches_a_monitor_that_ignores_vehicle_history(monkeypatch: object) -> None:
+    """The F-b.prediction check is not vacuous: a wrong monitor that never estimates (a, δ) fails it."""
+    import pytest
+
+    from proofs.monitor_claims import _sample_prediction
+
+    mp: pytest.MonkeyPatch = monkeypatch  # type: ignore[assignment]
+    mp.setattr("argus_kernel.monitor.estimate_vehicle_controls", lambda *args: (0.0, 0.0))
+    sample = _sample_prediction(150)
+    assert sample["stats"]["prediction_failures"] > 0, sample["stats"]
