@@ -581,6 +581,23 @@ def _placeholder_signal(i: int) -> StopSignal:
     return StopSignal(f"<invalid stop_signals[{i}]>", "<invalid>", nan, nan, nan, "<invalid>")
 
 
+def _typed_members(value: object, name: str, cls: type, noun: str, placeholder: Any,
+                   issues: list[tuple[str, str]]) -> tuple[Any, ...]:
+    """The elements of `value` that are `cls` instances; any other element is replaced by its placeholder at
+    the same index and reported (SPEC §6: nothing is silently dropped)."""
+    items, why = _items(value)
+    if why:
+        issues.append((name, why))
+    out: list[Any] = []
+    for i, item in enumerate(items):
+        if isinstance(item, cls):
+            out.append(item)
+        else:
+            out.append(placeholder(i))
+            issues.append((f"{name}[{i}]", f"must be {noun}, got {type(item).__name__}"))
+    return tuple(out)
+
+
 @dataclass(frozen=True, slots=True, eq=False, init=False)
 class Scene(_Value):
     """The BEV scene at frame t (SPEC §1): actors, stop signals, road boundaries, speed limit (m/s).
@@ -615,29 +632,10 @@ class Scene(_Value):
 
     def __post_init__(self) -> None:
         issues: list[tuple[str, str]] = []
-        items, why = _items(self.actors)
-        if why:
-            issues.append(("actors", why))
-        actors = []
-        for i, a in enumerate(items):
-            if isinstance(a, Actor):
-                actors.append(a)
-            else:
-                actors.append(_placeholder_actor(i))
-                issues.append((f"actors[{i}]", f"must be an Actor, got {type(a).__name__}"))
-        object.__setattr__(self, "actors", tuple(actors))
-
-        items, why = _items(self.stop_signals)
-        if why:
-            issues.append(("stop_signals", why))
-        signals = []
-        for i, s in enumerate(items):
-            if isinstance(s, StopSignal):
-                signals.append(s)
-            else:
-                signals.append(_placeholder_signal(i))
-                issues.append((f"stop_signals[{i}]", f"must be a StopSignal, got {type(s).__name__}"))
-        object.__setattr__(self, "stop_signals", tuple(signals))
+        object.__setattr__(self, "actors", _typed_members(self.actors, "actors", Actor, "an Actor",
+                                                          _placeholder_actor, issues))
+        object.__setattr__(self, "stop_signals", _typed_members(self.stop_signals, "stop_signals", StopSignal,
+                                                                "a StopSignal", _placeholder_signal, issues))
 
         items, why = _items(self.road_boundaries)
         if why:
