@@ -326,6 +326,20 @@ class _Value:
     def __hash__(self) -> int:
         return hash(self._key())
 
+    def _coerce_floats(self, specs: tuple[tuple[str, str], ...], issues: list[tuple[str, str]]) -> None:
+        """Coerce each named field to a float, keeping the reason when it could not be (SPEC §6)."""
+        for name, _ in specs:
+            v, why = _real(getattr(self, name))
+            object.__setattr__(self, name, v)
+            if why:
+                issues.append((name, why))
+
+    def _check_floats(self, specs: tuple[tuple[str, str], ...], out: list[str], path: str) -> None:
+        """Append the coercion reason or the rule violation of each named float field to ``out``."""
+        for name, rule in specs:
+            if not self._reported(out, path, name):
+                _check_real(out, f"{path}.{name}", getattr(self, name), rule)
+
     def _reported(self, out: list[str], path: str, sub: str) -> bool:
         """Append the coercion reason of ``sub`` (if any) to ``out``; True when one was appended, in which
         case the value checks of ``sub`` are skipped (its stored value is only a placeholder)."""
@@ -391,20 +405,14 @@ class EgoState(_Value):
 
     def __post_init__(self) -> None:
         issues: list[tuple[str, str]] = []
-        for name, _ in self._FLOATS:
-            v, why = _real(getattr(self, name))
-            object.__setattr__(self, name, v)
-            if why:
-                issues.append((name, why))
+        self._coerce_floats(self._FLOATS, issues)
         object.__setattr__(self, "_issues", tuple(issues))
 
     def problems(self, path: str = "ego") -> list[str]:
         """Non-finite values, negative speed, non-positive length/width (SPEC §6)."""
         p = path
         out: list[str] = []
-        for name, rule in self._FLOATS:
-            if not self._reported(out, p, name):
-                _check_real(out, f"{p}.{name}", getattr(self, name), rule)
+        self._check_floats(self._FLOATS, out, p)
         return out
 
     def to_json(self) -> dict[str, Any]:
@@ -449,11 +457,7 @@ class Actor(_Value):
         object.__setattr__(self, "kind", kind)
         if why:
             issues.append(("kind", why))
-        for name, _ in self._FLOATS:
-            v, why = _real(getattr(self, name))
-            object.__setattr__(self, name, v)
-            if why:
-                issues.append((name, why))
+        self._coerce_floats(self._FLOATS, issues)
         object.__setattr__(self, "_issues", tuple(issues))
 
     def problems(self, path: str = "actor") -> list[str]:
@@ -463,9 +467,7 @@ class Actor(_Value):
         self._reported(out, p, "id")
         if not self._reported(out, p, "kind"):
             _kind_problem(out, f"{p}.kind", self.kind, ActorKind)
-        for name, rule in self._FLOATS:
-            if not self._reported(out, p, name):
-                _check_real(out, f"{p}.{name}", getattr(self, name), rule)
+        self._check_floats(self._FLOATS, out, p)
         return out
 
     def to_json(self) -> dict[str, Any]:
