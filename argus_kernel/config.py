@@ -41,6 +41,8 @@ __all__ = [
 _T = TypeVar("_T")
 
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
+_BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
+                                 "envelope_enabled")
 IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
 """Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
 
@@ -254,6 +256,13 @@ class KernelConfig:
         "an edge lane of 3.5 m (its centre is 1.75 m from the boundary); set e.g. half the ego width plus a "
         "margin for realistic roads.",
     )
+    obstacle_inflation: float | None = _param(
+        None, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
+        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option",
+        doc="Inflation of static obstacles in the occupancy grid. The SPEC's half ego length (2.45 m) leaves no "
+        "traversable cell beside a car parked in a 3.5 m lane of a two-lane road (issue 6 evaluation); "
+        "half the ego width plus a margin passes it, the smoothed path is still re-checked on the grid.",
+    )
     astar_deviation_weight: float = _param(
         0.5, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
         source=f"{_PAPER_MIT} names the penalty, not its value; {_SRC_CHOICE}",
@@ -307,6 +316,24 @@ class KernelConfig:
         source="SPEC §5 F-c (raw IDM is not safe: the dispatched speed is min(IDM, envelope)); argus_kernel",
         doc="Clamp the mitigator's speed by the verified braking envelope (argus_kernel/envelope.py).",
     )
+    mitigator_rerouting: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="paper RQ4 ablation (Waypoint Rerouting step); argus_kernel choice (a switch for ablations)",
+        doc="Run Algorithm 1's A* rerouting; False keeps the Bézier reference path (ablation 'w/o rerouting').",
+    )
+    mitigator_augmentation: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="paper RQ4 ablation (Leading Actor Augmentation step); argus_kernel choice (a switch for ablations)",
+        doc="Add the augmented leaders (predicted colliders, static obstacles, stop lines, blockage); False "
+        "keeps only the nearest actor in the corridor (ablation 'w/o augmentation'; both False: IDM-only).",
+    )
+    mitigator_path_colliders: bool = _param(
+        False, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4 lists the leaders of the ADS path only); issue 6",
+        doc="Also add as leaders the actors predicted to meet the ego along the mitigator's own rerouted path "
+        "(ego tracking prediction vs the monitor's actor boxes; same-lane followers excluded), so a "
+        "rerouted lane change yields to traffic in the target lane. Only lowers the dispatched speed.",
+    )
     envelope_b_ego: float = _param(
         8.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0, low_open=True),
         source="SPEC §5 F-c stated bound (issue 4: ego brakes at most 8 m/s²)",
@@ -359,8 +386,9 @@ class KernelConfig:
         bad = gate_domain_violation(self.M, self.N, self.R, self.l)  # (3) gate domain
         if bad is not None:
             raise ConfigError(*bad)
-        if not isinstance(self.envelope_enabled, bool):
-            raise ConfigError("envelope_enabled", f"envelope_enabled must be a bool, got {self.envelope_enabled!r}")
+        for name in _BOOL_FIELDS:
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(name, f"{name} must be a bool, got {getattr(self, name)!r}")
         if self.envelope_B_lead < self.envelope_b_ego:
             raise ConfigError("envelope_B_lead", "envelope_B_lead must be ≥ envelope_b_ego, or Φ_safe is not "
                               f"invariant (VERIFICATION-NOTES), got {self.envelope_B_lead!r} < "

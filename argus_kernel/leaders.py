@@ -4,7 +4,9 @@ Leaders of the ego along its (rerouted) path:
 
 * the nearest vehicle ahead whose box reaches into the path corridor (the path widened by half the ego
   width on each side);
-* every actor the monitor predicts to collide with the ego within the horizon (its colliders);
+* every actor the monitor predicts to collide with the ego within the horizon (its colliders), except a
+  static collider outside the corridor of the (rerouted) path: it cannot move into the path, and the
+  rerouting already avoids it (without this the ego stops beside the obstacle it is bypassing);
 * every static obstacle in the corridor;
 * every active stop-signal region in the corridor: a virtual static leader standing at the stop line, with
   standstill gap `stop_line_gap` so that the ego stops inside the region;
@@ -112,7 +114,7 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
             gap = max(0.0, float(s[j]) - half_l - along)
             speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
             kind = _KIND_NAME.get(a.kind, "vehicle")
-            if a.id in collider_set:
+            if a.id in collider_set and not (kind == "static" and not in_corridor):
                 if float(s[j]) + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
                 leaders.append(Leader(a.id, kind, gap, speed, "collider"))

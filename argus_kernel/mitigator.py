@@ -13,6 +13,12 @@ Every mitigator frame (rerouting is redone at every frame; the public release's 
    `proofs/fc_proofs.py`) is the minimum over leaders of the largest command that keeps Φ_safe invariant.
    The raw IDM alone is not safe (F-c.raw-idm, REFUTED); with `envelope_enabled=False` it is used alone.
 
+Ablation switches (paper RQ4, `KernelConfig`): ``mitigator_rerouting=False`` follows the Bézier reference
+(no A*, no blockage leader); ``mitigator_augmentation=False`` keeps only the nearest non-static actor in the
+corridor as leader; both False is the paper's "IDM-only approach".
+``mitigator_path_colliders=True`` (beyond the paper, off in the paper preset) also treats the actors
+predicted to meet the ego along the mitigator's own path as leaders (`HazardMitigator.path_colliders`).
+
 Runtime imports: standard library and numpy.
 """
 
@@ -21,16 +27,22 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from argus_kernel.config import KernelConfig
 from argus_kernel.envelope import envelope_speed
+from argus_kernel.geometry import obb_overlap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.leaders import Leader, find_leaders
 from argus_kernel.monitor import MonitorResult
+from argus_kernel.prediction import Boxes, enlargement, predict_ego_tracking
 from argus_kernel.rerouting import Reroute, reroute
 from argus_kernel.scene import Frame, Trajectory
 
 __all__ = ["HazardMitigator", "MitigatorPlan"]
 
+_PATH_CHECK_SPEED = 3.0  # m/s: the least speed the path check assumes the ego will drive at
+_PATH_CHECK_POINTS = 16  # waypoints kept for the path check's tracking prediction
 _GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static", "blockage": "static",
              "stop_sign": "stop_sign", "red_light": "red_light"}
 
@@ -93,16 +105,63 @@ class HazardMitigator:
             best, binding = cfg.max_speed, "max_speed"
         return best, idm_speed, env, binding
 
+    def _leaders(self, frame: Frame, rr: Reroute, monitor: MonitorResult,
+                 colliders: tuple[int | str, ...]) -> tuple[Leader, ...]:
+        cfg = self.config
+        leaders = tuple(find_leaders(frame.ego, rr.waypoints, frame.scene.actors, colliders,
+                                     frame.scene.stop_signals, monitor.active_signals,
+                                     rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size))
+        if not cfg.mitigator_augmentation:  # RQ4 ablation: plain IDM behind the nearest actor in the corridor
+            leaders = tuple(lead for lead in leaders if lead.reason == "corridor" and lead.kind != "static")
+        return leaders
+
+    def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
+                       v_intent: float) -> tuple[int | str, ...]:
+        """Actors whose predicted boxes (the monitor's, enlarged) meet the ego driving the rerouted
+        ``waypoints`` at ``v_intent`` (mode "tracking" prediction, enlarged like the monitor's ego), except
+        actors right behind the ego in its own lane (a follower must not hold the ego still)."""
+        cfg = self.config
+        ego = frame.ego
+        wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
+        if wps.shape[0] > _PATH_CHECK_POINTS:
+            idx = np.unique(np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(int))
+            wps = wps[idx]
+        speeds = np.full(wps.shape[0], v_intent)
+        ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,
+                                               cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
+                                               -cfg.ref_max_brake, cfg.ref_max_accel)
+        g = enlargement(cfg.enlarge_ego, cfg.horizon)
+        eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+        ab = monitor.actors
+        hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
+        c, s = math.cos(ego.heading), math.sin(ego.heading)
+        out: list[int | str] = []
+        for j in np.flatnonzero(hit):
+            ax, ay = float(ab.x[j, 0]) - ego.x, float(ab.y[j, 0]) - ego.y
+            along, across = ax * c + ay * s, -ax * s + ay * c
+            if along < 0.0 and abs(across) < float(ab.hw[j, 0]) + 0.5 * ego.width:
+                continue  # a follower in the ego's lane
+            out.append(monitor.actor_ids[int(j)])
+        return tuple(out)
+
     def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:
         """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4)."""
         cfg = self.config
         ego = frame.ego
-        rr = reroute(ego, frame.nav_point, frame.scene, cfg, boundary_inflation=cfg.road_boundary_inflation)
-        leaders = tuple(find_leaders(ego, rr.waypoints, frame.scene.actors, monitor.colliders,
-                                     frame.scene.stop_signals, monitor.active_signals,
-                                     rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size))
+        rr = reroute(ego, frame.nav_point, frame.scene, cfg, inflation=cfg.obstacle_inflation,
+                     boundary_inflation=cfg.road_boundary_inflation)
+        if not cfg.mitigator_rerouting:  # RQ4 ablation: follow the Bézier reference, no A*, no blockage
+            rr = Reroute(rr.reference, False, None, rr.reference, rr.grid)
         speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
         v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
+        leaders = self._leaders(frame, rr, monitor, monitor.colliders)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
+        if cfg.mitigator_path_colliders and monitor.actor_ids:
+            v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
+            extra = tuple(i for i in self.path_colliders(frame, rr.waypoints, monitor, v_intent)
+                          if i not in monitor.colliders)
+            if extra:
+                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra)
+                speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)

@@ -103,7 +103,8 @@ def valid_config_kwargs(draw: st.DrawFn) -> Kwargs:
     kw["stop_line_gap"] = draw(st.floats(min_value=0.0, max_value=min(size, 20.0), exclude_max=True))
     kw["ego_prediction"] = draw(st.sampled_from(EGO_PREDICTION_MODES))
     kw["idm_kind_gaps"] = draw(st.none() | _gaps())
-    kw["envelope_enabled"] = draw(st.booleans())
+    for name in ("envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders"):
+        kw[name] = draw(st.booleans())
     b_ego = kw["envelope_b_ego"]
     kw["envelope_B_lead"] = draw(st.floats(min_value=b_ego, max_value=FIELD_RANGES["envelope_B_lead"].high))
     return kw
@@ -161,8 +162,10 @@ def invalid_config_changes() -> st.SearchStrategy[tuple[str, Kwargs]]:
     ego = _one_field("ego_prediction", bad_mode)
     gaps = _one_field("idm_kind_gaps", _bad_gaps())
     envelope = _envelope_cases()
-    flag = _one_field("envelope_enabled", st.integers() | st.none() | st.text(max_size=3))
-    return st.one_of(*per_field, _gate_domain_cases(), _stop_gap_cases(), ego, gaps, envelope, flag)
+    flags = [_one_field(name, st.integers() | st.none() | st.text(max_size=3))
+             for name in ("envelope_enabled", "mitigator_rerouting", "mitigator_augmentation",
+                          "mitigator_path_colliders")]
+    return st.one_of(*per_field, _gate_domain_cases(), _stop_gap_cases(), ego, gaps, envelope, *flags)
 
 
 @st.composite

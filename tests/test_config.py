@@ -266,8 +266,8 @@ def test_every_field_is_documented() -> None:
 
 
 def test_field_ranges_cover_numeric_fields_and_contain_defaults() -> None:
-    numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps",
-                                                                     "envelope_enabled"}
+    flags = {"envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders"}
+    numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps", *flags}
     assert set(FIELD_RANGES) == numeric
     for cfg in (KernelConfig.paper(), KernelConfig.argus_release()):
         for name, r in FIELD_RANGES.items():
