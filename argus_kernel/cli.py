@@ -75,6 +75,22 @@ def _replay(args: argparse.Namespace) -> int:
     return 0 if result.ok else 1
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    import shlex
+
+    from argus_kernel.sim.metrics import markdown
+    from argus_kernel.sim.simulate import simulate
+
+    command = "argus-kernel simulate" + "".join(f" {shlex.quote(a)}" for a in args.argv)
+    summary = simulate(args.scenarios, args.ads, args.perception, bare=not args.no_bare, ablation=args.ablation,
+                       sweeps=args.sweep or (), out=args.out, jobs=args.jobs, seed=args.seed, plots=not args.no_plots,
+                       quiet=args.quiet, command=command)
+    if not args.quiet:
+        print(markdown(summary))
+        print(f"\nwritten to {args.out}/ (results.md, results.json, runs.jsonl, plots/)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -89,11 +105,28 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS])
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_bench)
+    s = sub.add_parser("simulate", help="closed-loop evaluation on the scenario library (paper RQ1, RQ3–RQ5)")
+    s.add_argument("--scenarios", nargs="+", metavar="NAME|FILE|DIR",
+                   help="built-in scenario names, scenario files or folders (default: the built-in library)")
+    s.add_argument("--ads", nargs="+", metavar="NAME", help="ADS stand-ins (default: all; NAME+noisy adds noise)")
+    s.add_argument("--perception", nargs="+", choices=["privileged", "perturbed"],
+                   help="what the kernel sees (default: both)")
+    s.add_argument("--no-bare", action="store_true", help="skip the bare-ADS runs")
+    s.add_argument("--ablation", action="store_true", help="add the RQ4 ablation variants (perturbed perception)")
+    s.add_argument("--sweep", nargs="+", choices=["buffers", "enlarge"], help="add the RQ5 parameter sweeps")
+    s.add_argument("--out", default="argus-simulate", help="output folder (default: ./argus-simulate)")
+    s.add_argument("--jobs", type=int, default=None, help="processes (default: one per core)")
+    s.add_argument("--seed", type=int, default=0, help="base seed of the noise models")
+    s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    s.add_argument("--quiet", action="store_true", help="no progress bar and no table on stdout")
+    s.set_defaults(func=_simulate)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    raw = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(raw)
+    args.argv = raw[1:]
     code: int = args.func(args)
     return code
 

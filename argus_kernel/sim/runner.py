@@ -1,0 +1,213 @@
+"""One closed-loop run: a scenario, an ADS stand-in, and either the bare ADS or the ADS behind the kernel
+with a perception mode (issue 6; paper §RQ1–RQ5 setup).
+
+Per frame t: the ADS plans from the world at t; with the kernel, the perception model turns the world into
+the kernel's `Frame` and `ArgusKernel.step` decides what is dispatched; the world advances one frame with
+that trajectory (the one vehicle controller, one frame of latency) and evaluates the ground truth.
+
+Takeovers (ADS → mitigator transitions of the dispatched controller) are classified with the paper's
+3-second rule (§RQ3, after ThirdEye): a takeover is *necessary* when the bare ADS, forked from the world at
+the takeover frame and left in control, commits a violation within 3 s (the simulator is deterministic, so
+this counterfactual is exact). At the takeover frame the ego state is checked against Φ_safe for every
+leader the mitigator found (`argus_kernel.envelope.phi_safe`, SPEC §5 F-a/F-c).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from argus_kernel.config import KernelConfig
+from argus_kernel.control import Control
+from argus_kernel.envelope import phi_safe
+from argus_kernel.kernel import ArgusKernel
+from argus_kernel.scene import EgoState, Frame, NavPoint, Trajectory
+from argus_kernel.sim.ads import PlannerADS, make_ads
+from argus_kernel.sim.perception import Perception
+from argus_kernel.sim.scenario import Scenario
+from argus_kernel.sim.world import World
+
+__all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "run"]
+
+#: The kernel configuration of the evaluation: the paper's defaults except the occupancy grid, which the
+#: SPEC's half-ego-length inflation and 1 m cells close on 3.5 m lanes (docs/evaluation.md "Configuration").
+EVAL_CONFIG = KernelConfig().replace(grid_cell=0.5, road_boundary_inflation=1.2, obstacle_inflation=1.6,
+                                    mitigator_path_colliders=True)
+
+NAV_AHEAD = 30.0  # m along the route: the next route target given to the ADS and the kernel
+RULE_SECONDS = 3.0  # the paper's 3-second rule
+TRACE_EVERY = 2  # frames between trace samples (10 Hz)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to run. ``perception`` None: the bare ADS. ``config``: the kernel's configuration."""
+
+    scenario: Scenario
+    ads: str
+    perception: str | None
+    variant: str = "full"
+    config: KernelConfig | None = None
+    seed: int = 0
+
+    @property
+    def label(self) -> str:
+        return f"{self.scenario.name}/{self.ads}/{self.perception or 'bare'}/{self.variant}"
+
+
+def nav_point(world: World) -> NavPoint:
+    s = min(world.progress + NAV_AHEAD, world.route.length)
+    x, y, h = world.route.at(s)
+    return NavPoint(float(x[0]), float(y[0]), float(h[0]))
+
+
+def _seed(spec: RunSpec, salt: int) -> int:
+    text = f"{spec.scenario.name}|{spec.ads}|{spec.perception}|{spec.seed}|{salt}"
+    return int.from_bytes(text.encode(), "little") % (2 ** 63)
+
+
+def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
+    """The first violation of the bare ADS within 3 s from this world state (a deep copy), or None."""
+    w = copy.deepcopy(world)
+    a = copy.deepcopy(ads)
+    n0 = len(w.violations)
+    end = w.frame + round(RULE_SECONDS / w.dt)
+    while w.done is None and w.frame < end:
+        traj = a.plan(w)
+        w.step(traj.waypoints, traj.speed)
+    if len(w.violations) > n0:
+        v = w.violations[n0]
+        return {"kind": v.kind, "t": round(v.t, 4)}
+    return None
+
+
+def _triggers(gate: dict[str, Any], errors: list[str]) -> list[str]:
+    out = []
+    if gate["count_c"] >= gate["l"]:
+        out.append("collision")
+    if gate["count_s"] >= gate["l"]:
+        out.append("signal")
+    if gate["stall_run"] >= gate["N"]:
+        out.append("stall")
+    if errors:
+        out.append("input")
+    return out
+
+
+def _in_phi_safe(record: dict[str, Any], speed: float, cfg: KernelConfig) -> tuple[bool | None, list[str]]:
+    mit = record.get("mitigator")
+    if mit is None:
+        return None, []
+    outside = [str(lead["id"]) for lead in mit["leaders"]
+               if not phi_safe(speed, float(lead["gap"]), float(lead["speed"]), dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                               B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)]
+    return not outside, outside
+
+
+def collision_cause(world: World, other: str | None) -> str:
+    """Where the other party was relative to the ego when they met (for the mitigator-collision list)."""
+    ego = world.ego
+    if other == "road_boundary":
+        return "road edge: the monitor has no road-departure hazard and F-c covers longitudinal gaps only"
+    actor = next((a for a in world.actors if a.id == other), None)
+    if actor is None:
+        return "unknown"
+    c, s = math.cos(ego.heading), math.sin(ego.heading)
+    dx, dy = actor.state.x - ego.x, actor.state.y - ego.y
+    along, across = dx * c + dy * s, -dx * s + dy * c
+    rel = math.degrees(math.atan2(math.sin(actor.state.heading - ego.heading),
+                                  math.cos(actor.state.heading - ego.heading)))
+    if actor.kind == "STATIC":
+        return "static obstacle beside the rerouted path (side contact)" if abs(across) > 0.5 * ego.width else \
+            "static obstacle ahead (rear-end into a static leader)"
+    if abs(rel) < 30.0 and along < -0.5 * ego.length:
+        return "hit from behind"
+    if abs(rel) < 30.0 and along > 0.0 and abs(across) < ego.width:
+        return "rear-end into a leader (the case F-c covers)"
+    if abs(rel) > 150.0:
+        return "head-on: oncoming actor in the ego's path (braking cannot avoid it)"
+    return f"crossing/side contact ({'left' if across > 0 else 'right'}, relative heading {rel:.0f}°)"
+
+
+def run(spec: RunSpec) -> dict[str, Any]:
+    """Simulate one run and return its result record (schema: `argus_kernel.sim.metrics`)."""
+    wall = time.perf_counter()
+    world = spec.scenario.build()
+    ads = make_ads(spec.ads, _seed(spec, 1))
+    kernel = ArgusKernel(spec.config or EVAL_CONFIG) if spec.perception else None
+    cfg = kernel.config if kernel is not None else None
+    perception = Perception(spec.perception, _seed(spec, 2)) if spec.perception else None
+    controllers: list[int] = []
+    takeovers: list[dict[str, Any]] = []
+    step_ms: list[float] = []
+    trace: dict[str, list[float]] = {k: [] for k in ("t", "x", "y", "heading", "speed", "controller")}
+    actors_trace: dict[str, dict[str, Any]] = {
+        a.id: {"kind": a.kind, "length": a.state.length, "width": a.state.width, "x": [], "y": [], "heading": []}
+        for a in world.actors}
+    violations_controller: list[str] = []
+    causes: list[str | None] = []
+    prev = Control.ADS
+    while world.done is None:
+        t = world.frame
+        traj: Trajectory = ads.plan(world)
+        controller = Control.ADS
+        if kernel is not None and perception is not None and cfg is not None:
+            ego = world.ego
+            frame = Frame(t, EgoState(ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width), traj,
+                          perception.observe(world), nav_point(world))
+            decision = kernel.step(frame)
+            step_ms.append(float(decision.record["timings"]["step_ms"]))
+            controller = decision.controller
+            if controller is Control.MITIGATOR and prev is Control.ADS:
+                inside, outside = _in_phi_safe(decision.record, ego.speed, cfg)
+                cf = _counterfactual(world, ads)
+                takeovers.append({"start": t, "end": None,
+                                  "trigger": _triggers(decision.record["gate"], decision.record["input_errors"]),
+                                  "in_phi_safe": inside, "outside_leaders": outside, "necessary": cf is not None,
+                                  "counterfactual": cf})
+            elif controller is Control.ADS and prev is Control.MITIGATOR:
+                takeovers[-1]["end"] = t
+            prev = controller
+            traj = decision.trajectory
+        controllers.append(1 if controller is Control.MITIGATOR else 0)
+        if t % TRACE_EVERY == 0:
+            ego = world.ego
+            for k, val in (("t", world.t), ("x", ego.x), ("y", ego.y), ("heading", ego.heading),
+                           ("speed", ego.speed), ("controller", controllers[-1])):
+                trace[k].append(round(float(val), 3))
+            for a in world.actors:
+                tr = actors_trace[a.id]
+                tr["x"].append(round(a.state.x, 3))
+                tr["y"].append(round(a.state.y, 3))
+                tr["heading"].append(round(a.state.heading, 4))
+        n0 = len(world.violations)
+        world.step(traj.waypoints, traj.speed)
+        for v in world.violations[n0:]:
+            violations_controller.append(controller.name)
+            causes.append(collision_cause(world, v.other) if v.kind.startswith("collision") else None)
+    route_len = world.route.length
+    return {
+        "scenario": spec.scenario.name, "skill": spec.scenario.skill, "hazards": list(spec.scenario.hazards),
+        "ads": spec.ads, "perception": spec.perception, "kernel": kernel is not None,
+        "variant": spec.variant if kernel is not None else "bare", "seed": spec.seed, "dt": world.dt,
+        "frames": world.frame, "route_length_m": round(route_len, 3), "progress_m": round(world.progress, 3),
+        "distance_m": round(world.distance, 3), "completed": world.done == "completed", "end_reason": world.done,
+        "violations": [{"kind": v.kind, "t": round(v.t, 4), "frame": v.frame, "controller": c, "other": v.other,
+                        "detail": v.detail + (f"; cause: {why}" if why else "")}
+                       for v, c, why in zip(world.violations, violations_controller, causes, strict=True)],
+        "takeovers": takeovers, "mitigator_frames": int(sum(controllers)),
+        "trace": trace, "actors": actors_trace,
+        "map": {"boundaries": [np.round(b, 2).tolist() for b in world.boundaries],
+                "lanes": [np.round(lane, 2).tolist() for lane in world.road.lane_lines()],
+                "route": np.round(world.route.points[::2], 2).tolist(),
+                "signals": [{"id": s.id, "kind": s.kind, "x": round(s.x, 3), "y": round(s.y, 3),
+                             "heading": round(s.heading, 4)} for s in world.signals]},
+        "timing": {"wall_s": round(time.perf_counter() - wall, 3),
+                   "kernel_ms_mean": round(float(np.mean(step_ms)), 4) if step_ms else None,
+                   "kernel_ms_max": round(float(np.max(step_ms)), 4) if step_ms else None},
+    }
