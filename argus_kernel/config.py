@@ -273,6 +273,12 @@ class KernelConfig:
         source=f"{_PAPER_MIT} names the penalty, not its value; {_SRC_CHOICE}",
         doc="A* step cost += weight · |heading change| (rad) between consecutive steps.",
     )
+    astar_right_weight: float = _param(
+        0.0, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
+        source=f"{_SRC_CHOICE} beyond the paper (0: the paper's symmetric A*); issue 6 evaluation",
+        doc="A* step cost += weight · cell for cells more than 0.5 m right of the start's reference line: "
+        "detours pass obstacles on the left, as overtaking rules ask, instead of flipping sides per frame.",
+    )
     stop_line_gap: float = _param(
         0.5, unit="m", rng=FieldRange("float", 0.0, 20.0, high_open=True), source="SPEC §4",
         doc="Standstill gap of a stop signal's virtual leader standing at the stop line; must be "

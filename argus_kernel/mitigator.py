@@ -43,6 +43,7 @@ __all__ = ["HazardMitigator", "MitigatorPlan"]
 
 _PATH_CHECK_SPEED = 3.0  # m/s: the least speed the path check assumes the ego will drive at
 _PATH_CHECK_POINTS = 16  # waypoints kept for the path check's tracking prediction
+_SWEPT_MARGIN = 0.15  # m around the ego's own box in the swept check against static obstacles
 _GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static", "blockage": "static",
              "stop_sign": "stop_sign", "red_light": "red_light"}
 
@@ -116,10 +117,13 @@ class HazardMitigator:
         return leaders
 
     def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
-                       v_intent: float) -> tuple[int | str, ...]:
-        """Actors whose predicted boxes (the monitor's, enlarged) meet the ego driving the rerouted
-        ``waypoints`` at ``v_intent`` (mode "tracking" prediction, enlarged like the monitor's ego), except
-        actors right behind the ego in its own lane (a follower must not hold the ego still)."""
+                       v_intent: float) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
+        """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
+        (1) the moving actors whose predicted boxes (the monitor's, enlarged) meet the enlarged ego boxes,
+        except actors right behind the ego in its own lane (a follower must not hold the ego still), and
+        (2) a "swept" leader per static obstacle that the ego's own box (not enlarged, plus
+        ``_SWEPT_MARGIN``) would touch along the path, with the gap the distance driven before the touching
+        pose: the grid's inflation does not bound the corners of a turning box, this does."""
         cfg = self.config
         ego = frame.ego
         wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
@@ -133,16 +137,33 @@ class HazardMitigator:
         g = enlargement(cfg.enlarge_ego, cfg.horizon)
         eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
         ab = monitor.actors
+        static = monitor.actor_kinds == 2
         hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
         c, s = math.cos(ego.heading), math.sin(ego.heading)
         out: list[int | str] = []
-        for j in np.flatnonzero(hit):
+        for j in np.flatnonzero(hit & ~static):
             ax, ay = float(ab.x[j, 0]) - ego.x, float(ab.y[j, 0]) - ego.y
             along, across = ax * c + ay * s, -ax * s + ay * c
             if along < 0.0 and abs(across) < float(ab.hw[j, 0]) + 0.5 * ego.width:
                 continue  # a follower in the ego's lane
             out.append(monitor.actor_ids[int(j)])
-        return tuple(out)
+        swept: list[Leader] = []
+        if static.any():
+            m = _SWEPT_MARGIN
+            own = Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m),
+                              ev)
+            k = np.flatnonzero(static)
+            touch = obb_overlap(own.x, own.y, own.c, own.s, own.hl, own.hw, ab.x[k, :1], ab.y[k, :1], ab.c[k, :1],
+                                ab.s[k, :1], ab.hl[k, :1], ab.hw[k, :1])
+            travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
+            for row, j in enumerate(k):
+                if touch[row].any():
+                    first = int(np.argmax(touch[row]))
+                    if first == 0:
+                        continue  # touching already (perception noise or a scrape): stopping cannot help
+                    swept.append(Leader(monitor.actor_ids[int(j)], "static", float(travelled[first - 1]), 0.0,
+                                        "swept"))
+        return tuple(out), tuple(swept)
 
     def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:
         """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4)."""
@@ -158,10 +179,10 @@ class HazardMitigator:
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
-            extra = tuple(i for i in self.path_colliders(frame, rr.waypoints, monitor, v_intent)
-                          if i not in monitor.colliders)
-            if extra:
-                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra)
+            moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent)
+            extra = tuple(i for i in moving if i not in monitor.colliders)
+            if extra or swept:
+                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra) + swept
                 speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)

@@ -710,14 +710,16 @@ _TURN: Final = tuple(abs(math.remainder(_ANGLES[d] - _ANGLES[p], 2.0 * math.pi))
 def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: FloatArray,
                 start_cell: tuple[int, int], goal_cell: tuple[int, int], ref_heading: float,
                 window: tuple[int, int, int, int], dev_reach: float, w_dev: float,
-                w_head: float) -> tuple[FloatArray | None, int]:
+                w_head: float, w_right: float = 0.0) -> tuple[FloatArray | None, int]:
     """A* (Algorithm 1 line 14) from ``start_cell`` to ``goal_cell`` inside ``window`` = (ix0, iy0, ix1, iy1)
     (inclusive cell ranges).
 
     Step cost (SPEC §4; `KernelConfig.astar_*` docs): length (m) + w_dev · dev(entered cell) + w_head ·
     |heading change| (rad, a multiple of 45° between steps; the first step is measured against the
-    reference direction ``ref_heading``). dev = distance of the cell centre to the nearest of the dense
-    reference points (``ref_spacing`` apart) thinned to about one per half cell … cell — at most half a
+    reference direction ``ref_heading``) + w_right · cell for a cell more than 0.5 m right of the line
+    through the start along ``ref_heading`` (overtake on the left; 0 in the paper preset). dev = distance
+    of the cell centre to the nearest of the dense reference points (``ref_spacing`` apart) thinned to
+    about one per half cell … cell — at most half a
     cell more than the distance to the reference polyline; of a reference longer than 64 such points only
     those within ``dev_reach`` of the window count (exact wherever dev ≤ ``dev_reach``); evaluated in
     float32 (a penalty, not a safety margin).
@@ -766,6 +768,10 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
     else:
         heur = dist.tolist()
         step_cost = [0.0] * (Hp * Wp)
+    if w_right > 0.0:  # overtake on the left: cells more than half a lane-width-metre right of the start line
+        ch, sh = math.cos(ref_heading), math.sin(ref_heading)
+        lateral = (ch * ys[:, None] - sh * xs[None, :]).reshape(-1)
+        step_cost = (np.asarray(step_cost) + w_right * cell * (lateral < -0.5)).tolist()
     turn = [w_head * t for t in _TURN]
     turn += [w_head * abs(math.remainder(a - ref_heading, 2.0 * math.pi)) for a in _ANGLES]
     moves = [(d, dy * Wp + dx, dx if (dx and dy) else 0, dy * Wp if (dx and dy) else 0,
@@ -1005,7 +1011,7 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
             for win in wins:
                 local, n_exp = _local_path(ras, dense, spacing, dense[j - 1], start_cell, goal_cell, ref_heading,
                                            win, margin * grid.cell, cfg.astar_deviation_weight,
-                                           cfg.astar_heading_weight)
+                                           cfg.astar_heading_weight, cfg.astar_right_weight)
                 expansions += n_exp
                 if local is not None:
                     break

@@ -311,13 +311,24 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                           "perception": run.get("perception"), "variant": run.get("variant", "full"),
                           "seed": run.get("seed"), "kind": v["kind"], "t": v["t"], "frame": v["frame"],
                           "other": v.get("other"), "detail": v.get("detail", ""),
-                          "takeover_start": None if tk is None else tk["start"], "in_phi_safe": phi})
+                          "takeover_start": None if tk is None else tk["start"], "in_phi_safe": phi,
+                          "fc": v.get("fc")})
     items.sort(key=lambda d: (str(d["scenario"]), str(d["ads"]), _perception_key(d["perception"]),
                               str(d["variant"]), int(d["seed"] or 0), float(d["t"]), str(d["kind"])))
     return {"list": items, "count": len(items),
             "count_in_phi_safe": sum(1 for d in items if d["in_phi_safe"] is True),
             "count_outside_phi_safe": sum(1 for d in items if d["in_phi_safe"] is False),
-            "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None)}
+            "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None),
+            "count_fc_premise": sum(1 for d in items if isinstance(d["fc"], Mapping)
+                                    and d["fc"].get("leader_at_takeover") and d["fc"].get("in_phi_safe"))}
+
+
+def _fc_cell(fc: Any) -> str:
+    if not isinstance(fc, Mapping):
+        return "n/a"
+    if not fc.get("leader_at_takeover"):
+        return "not a leader"
+    return "premise held" if fc.get("in_phi_safe") else "outside Φ_safe"
 
 
 def _subset(metrics: Mapping[str, Any], keys: Iterable[str]) -> dict[str, Any]:
@@ -489,12 +500,17 @@ def markdown(summary: Mapping[str, Any]) -> str:
         out += ["## Mitigator collisions", "",
                 f"Mitigator collisions after a takeover inside Φ_safe: **{mc['count_in_phi_safe']}** "
                 f"(acceptance: 0). All mitigator collisions: {mc['count']} "
-                f"(takeover outside Φ_safe: {mc['count_outside_phi_safe']}, unknown: {mc['count_unknown']}).", ""]
+                f"(takeover outside Φ_safe: {mc['count_outside_phi_safe']}, unknown: {mc['count_unknown']}).",
+                "",
+                "\"In Φ_safe\" is checked at the takeover frame against the mitigator's leaders. F-c's premise "
+                "(\"F-c\" column) asks more: the actor hit was a leader at the takeover (ahead in the ego's lane, "
+                "same direction or static) and the ego was in Φ_safe with respect to it. Collisions with F-c's "
+                f"premise holding (F-c would be falsified): **{mc.get('count_fc_premise', 0)}**.", ""]
         if mc["list"]:
             out += _table(["Scenario", "ADS", "Perception", "Variant", "Seed", "t (s)", "Kind", "Other",
-                           "In Φ_safe", "Detail"],
+                           "In Φ_safe", "F-c", "Detail"],
                           [[d["scenario"], d["ads"], _fmt(d["perception"], 0), d["variant"], _fmt(d["seed"], 0),
                             _fmt(d["t"], 2), d["kind"], _fmt(d["other"], 0), _fmt(d["in_phi_safe"], 0),
-                            d["detail"]] for d in mc["list"]])
+                            _fc_cell(d.get("fc")), d["detail"]] for d in mc["list"]])
             out.append("")
     return "\n".join(out).rstrip("\n") + "\n"

@@ -36,8 +36,8 @@ __all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "run"]
 
 #: The kernel configuration of the evaluation: the paper's defaults except the occupancy grid, which the
 #: SPEC's half-ego-length inflation and 1 m cells close on 3.5 m lanes (docs/evaluation.md "Configuration").
-EVAL_CONFIG = KernelConfig().replace(grid_cell=0.5, road_boundary_inflation=1.2, obstacle_inflation=1.6,
-                                    mitigator_path_colliders=True)
+EVAL_CONFIG = KernelConfig().replace(grid_cell=0.5, road_boundary_inflation=1.2, obstacle_inflation=1.3,
+                                    mitigator_path_colliders=True, astar_right_weight=2.0)
 
 NAV_AHEAD = 30.0  # m along the route: the next route target given to the ADS and the kernel
 RULE_SECONDS = 3.0  # the paper's 3-second rule
@@ -134,6 +134,32 @@ def collision_cause(world: World, other: str | None) -> str:
     return f"crossing/side contact ({'left' if across > 0 else 'right'}, relative heading {rel:.0f}°)"
 
 
+def fc_premise(snapshot: tuple[Any, dict[str, Any]], other: str | None, cfg: KernelConfig) -> dict[str, Any]:
+    """Did F-c's premise hold for a mitigator collision with ``other``? From the ground truth at the start of
+    the takeover in force: was ``other`` a leader in F-c's sense (ahead in the ego's lane, moving within
+    ±60° of the ego's heading, or static), and was the ego then in Φ_safe with respect to it?"""
+    ego, actors = snapshot
+    st = actors.get(other) if other is not None else None
+    if st is None:
+        return {"leader_at_takeover": False, "in_phi_safe": None}
+    x, y, h, v, length, width = st
+    c, s = math.cos(ego[2]), math.sin(ego[2])
+    along, across = (x - ego[0]) * c + (y - ego[1]) * s, -(x - ego[0]) * s + (y - ego[1]) * c
+    rel = math.atan2(math.sin(h - ego[2]), math.cos(h - ego[2]))
+    leader = along > 0.0 and abs(across) < 0.5 * (ego[5] + width) + 0.5 and (v < 0.1 or abs(rel) < math.pi / 3)
+    gap = along - 0.5 * (ego[4] + length)
+    inside = phi_safe(ego[3], gap, max(0.0, v * math.cos(rel)), dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                      B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)
+    return {"leader_at_takeover": bool(leader), "in_phi_safe": bool(inside)}
+
+
+def _snapshot(world: World) -> tuple[Any, dict[str, Any]]:
+    e = world.ego
+    return ((e.x, e.y, e.heading, e.speed, e.length, e.width),
+            {a.id: (a.state.x, a.state.y, a.state.heading, a.state.speed, a.state.length, a.state.width)
+             for a in world.actors})
+
+
 def run(spec: RunSpec) -> dict[str, Any]:
     """Simulate one run and return its result record (schema: `argus_kernel.sim.metrics`)."""
     wall = time.perf_counter()
@@ -151,6 +177,8 @@ def run(spec: RunSpec) -> dict[str, Any]:
         for a in world.actors}
     violations_controller: list[str] = []
     causes: list[str | None] = []
+    premise: list[dict[str, Any] | None] = []
+    snapshot: tuple[Any, dict[str, Any]] | None = None
     prev = Control.ADS
     while world.done is None:
         t = world.frame
@@ -166,6 +194,7 @@ def run(spec: RunSpec) -> dict[str, Any]:
             if controller is Control.MITIGATOR and prev is Control.ADS:
                 inside, outside = _in_phi_safe(decision.record, ego.speed, cfg)
                 cf = _counterfactual(world, ads)
+                snapshot = _snapshot(world)
                 takeovers.append({"start": t, "end": None,
                                   "trigger": _triggers(decision.record["gate"], decision.record["input_errors"]),
                                   "in_phi_safe": inside, "outside_leaders": outside, "necessary": cf is not None,
@@ -190,6 +219,8 @@ def run(spec: RunSpec) -> dict[str, Any]:
         for v in world.violations[n0:]:
             violations_controller.append(controller.name)
             causes.append(collision_cause(world, v.other) if v.kind.startswith("collision") else None)
+            premise.append(fc_premise(snapshot, v.other, cfg) if cfg is not None and snapshot is not None
+                           and controller is Control.MITIGATOR and v.kind.startswith("collision") else None)
     route_len = world.route.length
     return {
         "scenario": spec.scenario.name, "skill": spec.scenario.skill, "hazards": list(spec.scenario.hazards),
@@ -198,8 +229,8 @@ def run(spec: RunSpec) -> dict[str, Any]:
         "frames": world.frame, "route_length_m": round(route_len, 3), "progress_m": round(world.progress, 3),
         "distance_m": round(world.distance, 3), "completed": world.done == "completed", "end_reason": world.done,
         "violations": [{"kind": v.kind, "t": round(v.t, 4), "frame": v.frame, "controller": c, "other": v.other,
-                        "detail": v.detail + (f"; cause: {why}" if why else "")}
-                       for v, c, why in zip(world.violations, violations_controller, causes, strict=True)],
+                        "detail": v.detail + (f"; cause: {why}" if why else ""), "fc": fc}
+                       for v, c, why, fc in zip(world.violations, violations_controller, causes, premise, strict=True)],
         "takeovers": takeovers, "mitigator_frames": int(sum(controllers)),
         "trace": trace, "actors": actors_trace,
         "map": {"boundaries": [np.round(b, 2).tolist() for b in world.boundaries],

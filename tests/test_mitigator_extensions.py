@@ -1,0 +1,100 @@
+"""The mitigator's options beyond the paper (issue 6 evaluation; off in the paper preset): path colliders
+and swept static leaders (`HazardMitigator.path_colliders`), the A* right-side weight
+(`KernelConfig.astar_right_weight`), the tighter obstacle inflation, and the RQ4 ablation switches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from argus_kernel.config import KernelConfig
+from argus_kernel.mitigator import HazardMitigator
+from argus_kernel.monitor import HazardMonitor
+from argus_kernel.rerouting import reroute
+from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
+
+CFG = KernelConfig().replace(mitigator_path_colliders=True, grid_cell=0.5)
+
+
+def _frame(actors: list[Actor], ads_y: float = 0.0, nav: tuple[float, float] = (35.0, 0.0), v: float = 5.0) -> Frame:
+    ego = EgoState(0.0, 0.0, 0.0, v)
+    plan = Trajectory([(2.0 * (k + 1), ads_y) for k in range(15)], v)
+    return Frame(0, ego, plan, Scene(tuple(actors), (), (), 13.9), NavPoint(nav[0], nav[1], 0.0))
+
+
+def _check(actors: list[Actor], waypoints: np.ndarray, v_intent: float = 5.0) -> tuple[tuple[object, ...], list]:
+    frame = _frame(actors)
+    result = HazardMonitor(CFG).evaluate(frame)
+    moving, swept = HazardMitigator(CFG).path_colliders(frame, waypoints, result, v_intent)
+    return moving, list(swept)
+
+
+STRAIGHT = np.array([[float(x), 0.0] for x in range(0, 40, 2)])
+LEFT = np.array([[float(x), 3.5 * min(1.0, max(0.0, (x - 4) / 16))] for x in range(0, 40, 2)])
+
+
+def test_a_static_box_the_ego_would_brush_becomes_a_swept_leader() -> None:
+    clear = Actor("cone", ActorKind.STATIC, 10.0, 1.95, 0.0, 0.0, 1.0, 1.0)  # edge at 1.45 > 1.05 + 0.15
+    brush = Actor("cone", ActorKind.STATIC, 10.0, 1.6, 0.0, 0.0, 1.0, 1.0)  # edge at 1.10 < 1.20
+    assert _check([clear], STRAIGHT)[1] == []
+    (lead,) = _check([brush], STRAIGHT)[1]
+    assert lead.id == "cone" and lead.reason == "swept" and lead.speed == 0.0
+    assert lead.gap == pytest.approx(10.0 - 0.5 - 2.45 - 0.15, abs=0.4)  # driven before the touching pose
+
+
+def test_a_car_in_the_target_lane_is_a_path_collider_but_a_follower_is_not() -> None:
+    target = Actor("left", ActorKind.VEHICLE, -4.0, 3.5, 0.0, 9.0, 4.6, 1.9)  # coming up in the left lane
+    follower = Actor("behind", ActorKind.VEHICLE, -9.0, 0.0, 0.0, 6.0, 4.6, 1.9)
+    assert _check([target, follower], LEFT)[0] == ("left",)
+    assert _check([target, follower], STRAIGHT)[0] == ()  # staying in lane: nobody is in the way
+
+
+def test_path_colliders_make_the_mitigator_yield_and_the_paper_preset_does_not() -> None:
+    target = Actor("left", ActorKind.VEHICLE, -4.0, 3.5, 0.0, 9.0, 4.6, 1.9)
+    parked = Actor("parked", ActorKind.STATIC, 14.0, 0.0, 0.0, 0.0, 4.5, 2.0)
+    frame = _frame([target, parked], nav=(40.0, 0.0))
+    bounds = (np.array([[-50.0, -1.75], [90.0, -1.75]]), np.array([[-50.0, 5.25], [90.0, 5.25]]))
+    frame = Frame(0, frame.ego, frame.ads, Scene(frame.scene.actors, (), bounds, 13.9), frame.nav_point)
+    res = HazardMonitor(CFG).evaluate(frame)
+    cfg = CFG.replace(road_boundary_inflation=1.2, obstacle_inflation=1.3)
+    with_check = HazardMitigator(cfg).plan(frame, res)
+    paper = HazardMitigator(cfg.replace(mitigator_path_colliders=False)).plan(frame, res)
+    assert any(lead.id == "left" for lead in with_check.leaders)
+    assert with_check.speed < paper.speed
+
+
+def test_right_weight_sends_the_detour_left_of_an_obstacle_offset_to_the_left() -> None:
+    """An obstacle 0.4 m left of the reference: the symmetric A* passes it on the right (shorter); with
+    the right-side weight the detour passes it on the left."""
+    ego = EgoState(0.0, 0.0, 0.0, 5.0)
+    scene = Scene((Actor("box", ActorKind.STATIC, 15.0, 0.4, 0.0, 0.0, 2.0, 2.0),), (), (), 13.9)
+    nav = NavPoint(35.0, 0.0, 0.0)
+    cfg = KernelConfig().replace(grid_cell=0.5)
+    near = lambda rr: rr.waypoints[np.abs(rr.waypoints[:, 0] - 15.0) < 1.0, 1]  # noqa: E731
+    sym = reroute(ego, nav, scene, cfg, inflation=1.3)
+    right = reroute(ego, nav, scene, cfg.replace(astar_right_weight=2.0), inflation=1.3)
+    assert not sym.blocked and not right.blocked
+    assert float(np.mean(near(sym))) < 0.0 < float(np.mean(near(right)))
+
+
+def test_obstacle_inflation_none_is_the_spec_half_ego_length() -> None:
+    ego = EgoState(0.0, 0.0, 0.0, 5.0)
+    scene = Scene((Actor("box", ActorKind.STATIC, 15.0, 0.0, 0.0, 0.0, 2.0, 2.0),), (), (), 13.9)
+    nav = NavPoint(35.0, 0.0, 0.0)
+    a = reroute(ego, nav, scene, KernelConfig(), inflation=None)
+    b = reroute(ego, nav, scene, KernelConfig(), inflation=2.45)
+    assert np.array_equal(a.grid.blocked, b.grid.blocked)
+
+
+def test_ablation_switches_change_the_plan() -> None:
+    parked = Actor("parked", ActorKind.STATIC, 14.0, 0.0, 0.0, 0.0, 4.5, 2.0)
+    frame = _frame([parked], nav=(40.0, 0.0))
+    res = HazardMonitor(KernelConfig()).evaluate(frame)
+    base = KernelConfig().replace(obstacle_inflation=1.3)
+    full = HazardMitigator(base).plan(frame, res)
+    no_rr = HazardMitigator(base.replace(mitigator_rerouting=False)).plan(frame, res)
+    idm = HazardMitigator(base.replace(mitigator_rerouting=False, mitigator_augmentation=False)).plan(frame, res)
+    assert float(np.max(np.abs(full.trajectory.waypoints[:, 1]))) > 1.0  # detours around the car
+    assert float(np.max(np.abs(no_rr.trajectory.waypoints[:, 1]))) < 0.1  # the Bézier through it
+    assert any(lead.id == "parked" for lead in no_rr.leaders)  # augmentation still makes it a leader
+    assert not idm.leaders and idm.speed > no_rr.speed  # IDM-only: no leader at all, drives on
