@@ -16,7 +16,7 @@ Definitions (paper §Evaluation "Metrics", CARLA leaderboard driving scores):
   stop_sign 0.80, stall 1.0 (CARLA's "agent blocked" ends the route instead of a factor: RC carries it).
 * **Violations per km**: Coll = #collision_* / km, Stop = (#red_light + #stop_sign) / km,
   Stall = #stall / km, with km = Σ distance_m / 1000 over the group's runs (0 km → None).
-* **Multi-skill SR** (RQ2): SR per ``skill`` group (Merge, Overtake, EmgBrake, GiveWay, TSign).
+* **Multi-skill SR** (RQ1): SR per ``skill`` group (Merge, Overtake, EmgBrake, GiveWay, TSign).
 * **Takeover accuracy** (RQ3, the paper's 3-second rule after Stocco et al., ThirdEye): TP = takeovers with
   ``necessary`` true; FP = takeovers with ``necessary`` false; FN = violations of kernel-on runs with no
   takeover whose start frame lies in [violation frame − 3 s/dt, violation frame]. Precision = TP/(TP+FP),
@@ -74,7 +74,7 @@ PAPER_REDUCTION_FLOOR: dict[str, float] = {"Coll": 51.10, "Stop": 51.44, "Stall"
 """The paper's claimed minimum violation reductions (%, RQ1)."""
 
 SKILLS: tuple[str, ...] = ("Merge", "Overtake", "EmgBrake", "GiveWay", "TSign")
-"""The paper's multi-skill scenario groups (RQ2), in the paper's column order."""
+"""The paper's multi-skill scenario groups (RQ1), in the paper's column order."""
 
 ABLATION_VARIANTS: tuple[str, ...] = ("idm-only", "no-rerouting", "no-augmentation", "full")
 """RQ4 ablation variants in table order (``full`` is the reference row)."""
@@ -319,8 +319,19 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "count_in_phi_safe": sum(1 for d in items if d["in_phi_safe"] is True),
             "count_outside_phi_safe": sum(1 for d in items if d["in_phi_safe"] is False),
             "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None),
-            "count_fc_premise": sum(1 for d in items if isinstance(d["fc"], Mapping)
-                                    and d["fc"].get("leader_at_takeover") and d["fc"].get("in_phi_safe"))}
+            "count_fc_premise": sum(1 for d in items if _premise(d)),
+            "count_fc_premise_without_augmentation": sum(1 for d in items if _premise(d)
+                                                         and d["variant"] in _NO_AUGMENTATION)}
+
+
+_NO_AUGMENTATION = ("idm-only", "no-augmentation")
+
+
+def _premise(d: Mapping[str, Any]) -> bool:
+    """F-c's premise held for this mitigator collision (the actor was a leader at the takeover and the ego
+    was in Φ_safe with respect to it)."""
+    fc = d.get("fc")
+    return isinstance(fc, Mapping) and bool(fc.get("leader_at_takeover")) and bool(fc.get("in_phi_safe"))
 
 
 def _fc_cell(fc: Any) -> str:
@@ -339,7 +350,7 @@ def summarise(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Deterministic JSON-able summary of all runs.
 
     Keys: ``groups`` (one row per (ads, perception, kernel, variant) with `group_metrics`, sorted),
-    ``rq1`` (per ADS: the bare, +Argus (perturbed, full) and +Argus* (privileged, full) rows, RQ1/RQ2 tables),
+    ``rq1`` (per ADS: the bare, +Argus (perturbed, full) and +Argus* (privileged, full) rows, RQ1 tables),
     ``reductions`` (RQ1), ``mitigator_collisions`` (list and counts), ``accuracy`` (RQ3 per (ads,
     perception), variant full), ``ablation`` (RQ4 rows per ADS, perturbed perception if present) and
     ``sweeps`` (kernel-on variants other than full/bare/ablation names).
@@ -466,7 +477,7 @@ def markdown(summary: Mapping[str, Any]) -> str:
     if rq1:
         seen = {s for r in rq1 for s in r["skills"]}
         skills = [s for s in SKILLS if s in seen] + sorted(seen - set(SKILLS))
-        out += ["## RQ2: multi-skill success rate (%)", ""]
+        out += ["## RQ1: multi-skill success rate (%)", ""]
         out += _table(["ADS", *skills], [[r["label"], *(_fmt(r["skills"].get(s), 2) for s in skills)] for r in rq1])
         out.append("")
 
@@ -505,7 +516,10 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 "\"In Φ_safe\" is checked at the takeover frame against the mitigator's leaders. F-c's premise "
                 "(\"F-c\" column) asks more: the actor hit was a leader at the takeover (ahead in the ego's lane, "
                 "same direction or static) and the ego was in Φ_safe with respect to it. Collisions with F-c's "
-                f"premise holding (F-c would be falsified): **{mc.get('count_fc_premise', 0)}**.", ""]
+                f"premise holding: **{mc.get('count_fc_premise', 0)}**, of which "
+                f"{mc.get('count_fc_premise_without_augmentation', 0)} in the ablation variants without leading-actor "
+                "augmentation (they drop leaders F-c's envelope is applied to, so these are expected and show "
+                "what augmentation is for); any other would falsify F-c in closed loop.", ""]
         if mc["list"]:
             out += _table(["Scenario", "ADS", "Perception", "Variant", "Seed", "t (s)", "Kind", "Other",
                            "In Φ_safe", "F-c", "Detail"],

@@ -1,5 +1,5 @@
 """Evaluation report (issue 6): ``results.json``, ``runs.jsonl``, ``results.md`` and PNG plots of the paper's
-metrics (Argus §Evaluation: RQ1 resilience and reductions, RQ2 multi-skill SR, RQ3 takeover accuracy, RQ4
+metrics (Argus §Evaluation: RQ1 resilience and reductions, RQ1 multi-skill SR, RQ3 takeover accuracy, RQ4
 ablation, parameter sweeps) plus a bird's-eye rollout per scenario.
 
 The JSON and Markdown content is deterministic (sorted keys, no timestamps; the runs' own ``timing`` field is
@@ -219,6 +219,24 @@ def _has_trace(run: Mapping[str, Any]) -> bool:
     return bool(trace.get("t"))
 
 
+def _frame_on_ego(ax: Any, xs: Sequence[float], ys: Sequence[float], pad: float = 12.0) -> None:
+    """Limits around the ego's path (other actors' long approach paths would shrink it to a line): equal
+    scale unless the path is a long thin strip, then the lateral axis is stretched and says so."""
+    if not xs:
+        ax.autoscale_view()
+        return
+    x0, x1 = min(xs) - pad, max(xs) + pad
+    y0, y1 = min(ys) - pad, max(ys) + pad
+    if (x1 - x0) > 4.0 * (y1 - y0) or (y1 - y0) > 4.0 * (x1 - x0):
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.text(0.01, 0.02, "lateral scale stretched", transform=ax.transAxes, fontsize=6, color="0.4")
+    else:
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal", adjustable="box")
+
+
 def _rollout_choices(runs: Sequence[Mapping[str, Any]],
                      mode: str) -> list[tuple[str, list[tuple[str, Mapping[str, Any]]]]]:
     """Per scenario (sorted): the first ADS (sorted) whose kernel-on perturbed/privileged run had a takeover,
@@ -316,8 +334,7 @@ def _plot_rollout(plt: Any, scenario: str, chosen: Sequence[tuple[str, Mapping[s
         for v in run.get("violations") or []:
             i = _nearest(ts, float(v["t"]))
             ax.plot(xs[i], ys[i], marker="x", color="red", ms=9, mew=2.0, zorder=7)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.autoscale_view()
+        _frame_on_ego(ax, xs, ys)
         ax.set_title(f"{title}: {run.get('end_reason', '')}", fontsize=9)
         ax.tick_params(labelsize=7)
 
