@@ -44,6 +44,10 @@ def _verify(args: argparse.Namespace) -> int:
         for res in results:
             rows.append((res.id, res.status, res.expected, f"{res.seconds:6.2f} s", res.statement))
             rows.append(("", "", "", "", f"bound: {res.bound}"))
+            if "worst_step_ms" in res.measurements:
+                m = res.measurements
+                rows.append(("", "", "", "", f"measured on {m['machine']}: worst step {m['worst_step_ms']:.3f} ms "
+                             f"= {m['frame_fraction']:.1%} of a frame"))
         for row in rows:
             first, *rest = textwrap.wrap(row[4], 78) or [""]
             print(f"{row[0]:8} {row[1]:9} {row[2]:9} {row[3]:>9}  {first}")
@@ -91,6 +95,27 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _evidence(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from argus_kernel.evidence.bundle import STEPS, EvidenceOptions, check_manifest, run_evidence
+
+    if args.check:
+        bad = check_manifest(args.check)
+        for line in bad:
+            print(line)
+        print(f"{'OK' if not bad else 'FAIL'}: manifest of {args.check} "
+              f"{'verifies' if not bad else f'has {len(bad)} mismatch(es)'}")
+        return 0 if not bad else 1
+    steps = tuple(s for s in STEPS if s in (args.only or STEPS))
+    opts = EvidenceOptions(out=Path(args.out), full=args.full, steps=steps, providers=args.providers,
+                           sim_scenarios=args.scenarios, jobs=args.jobs, quiet=args.quiet)
+    code: int = run_evidence(opts)
+    if not args.quiet:
+        print(f"{'OK' if code == 0 else 'FAILED'}: {args.out}/report.html, evidence.json, manifest.json")
+    return code
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -120,6 +145,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     s.add_argument("--quiet", action="store_true", help="no progress bar and no table on stdout")
     s.set_defaults(func=_simulate)
+    e = sub.add_parser("evidence", help="certification evidence: claims, tests, closed loop, benchmarks → a bundle")
+    e.add_argument("--out", default="argus-evidence", help="output folder (default: ./argus-evidence)")
+    e.add_argument("--full", action="store_true",
+                   help="thorough hypothesis profile and the whole simulate default run instead of the subset")
+    e.add_argument("--only", nargs="+", choices=["claims", "tests", "sim", "bench"],
+                   help="run only these steps (a partial bundle: exits 1, the rest is reported as not run)")
+    e.add_argument("--providers", nargs="+", metavar="TEXT",
+                   help="only the claim providers whose name contains TEXT (e.g. 'gate', 'F-c')")
+    e.add_argument("--scenarios", nargs="+", metavar="NAME", help="closed-loop subset (default: the case studies)")
+    e.add_argument("--jobs", type=int, default=None, help="processes for the closed loop")
+    e.add_argument("--check", metavar="DIR", help="verify the manifest hashes of a written bundle and exit")
+    e.add_argument("--quiet", action="store_true")
+    e.set_defaults(func=_evidence)
     return parser
 
 

@@ -7,7 +7,21 @@ from typing import Any, Literal
 
 Status = Literal["PROVED", "REFUTED", "UNKNOWN", "EVIDENCED"]
 
-__all__ = ["ClaimResult", "SmtQuery", "Status"]
+__all__ = ["ClaimResult", "SmtQuery", "Status", "smt2_of"]
+
+
+def smt2_of(solver: Any, *, sexpr: bool = False) -> str:
+    """The SMT-LIB 2 text of ``solver``'s assertions, printed from a copy in a fresh z3 context: z3 decides
+    which subterms to ``let``-bind from reference counts in the context, so printing in the proof's own
+    context would make the text depend on everything the process built before (the evidence bundle needs
+    the same file for the same query in every run)."""
+    import z3
+
+    ctx = z3.Context()
+    fresh = z3.Solver(ctx=ctx)
+    for a in solver.assertions():
+        fresh.add(a.translate(ctx))
+    return str(fresh.sexpr() if sexpr else fresh.to_smt2())
 
 
 @dataclass
@@ -40,6 +54,9 @@ class ClaimResult:
     details: list[str] = field(default_factory=list)
     queries: list[SmtQuery] = field(default_factory=list)
     artifacts: list[str] = field(default_factory=list)
+    #: measured values (timings on the machine that ran the claim): kept apart from the deterministic
+    #: fields so that two runs of the same commit give the same evidence apart from measurements
+    measurements: dict[str, Any] = field(default_factory=dict)
 
     @property
     def holds(self) -> bool:

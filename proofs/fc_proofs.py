@@ -43,7 +43,7 @@ from argus_kernel import envelope as envelope_module
 from argus_kernel.dynamics import MATH, Ops, step_distance
 from argus_kernel.envelope import EnvelopeParams, actuator_acceleration, restart_gap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
-from proofs.claims import ClaimResult, SmtQuery, Status
+from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
 from proofs.translate import TranslationError, method_source, translate
 
 __all__ = [
@@ -592,7 +592,7 @@ def _run(q: _Query, queries: list[SmtQuery], keep_smt2: bool, *, timeout_ms: int
     t0 = time.perf_counter()
     res = s.check()
     dt = time.perf_counter() - t0
-    queries.append(SmtQuery(f"{prefix} {q.name}", str(res), dt, s.to_smt2() if keep_smt2 else ""))
+    queries.append(SmtQuery(f"{prefix} {q.name}", str(res), dt, smt2_of(s) if keep_smt2 else ""))
     if res == z3.sat:
         m = s.model()
         model: dict[str, float] = {}
@@ -678,7 +678,7 @@ def _solve(name: str, formulas: list[Any], queries: list[SmtQuery], keep_smt2: b
     s.add(*formulas)
     t0 = time.perf_counter()
     res = s.check()
-    queries.append(SmtQuery(name, str(res), time.perf_counter() - t0, s.to_smt2() if keep_smt2 else ""))
+    queries.append(SmtQuery(name, str(res), time.perf_counter() - t0, smt2_of(s) if keep_smt2 else ""))
     if res == z3.sat and show:
         m = s.model()
         return "sat", {k: _num(m.eval(x, model_completion=True)) for k, x in show.items()}

@@ -33,7 +33,7 @@ import z3
 from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import STATE_SLOTS, TakeoverGate
-from proofs.claims import ClaimResult, SmtQuery, Status
+from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
 from proofs.translate import method_source, translate
 from properties.gate_reference import ReferenceGate, trace_violations
 
@@ -299,7 +299,7 @@ def _split_check(name: str, assertions: list[Any], i: Any, M: int, keep_smt2: bo
         whole.add(*assertions)
         cases = "".join(f"(push 1)\n(assert (= {i.sexpr()} {i0}))\n(check-sat) ; {a}\n(pop 1)\n"
                         for i0, a in enumerate(answers))
-        smt2 = f"; {name}\n; z3 {z3.get_version_string()}, answer {res}\n{whole.sexpr()}{cases}"
+        smt2 = f"; {name}\n; z3 {z3.get_version_string()}, answer {res}\n{smt2_of(whole, sexpr=True)}{cases}"
     queries.append(SmtQuery(name, str(res), time.perf_counter() - t0, smt2))
     return res
 
@@ -324,7 +324,7 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
     t0 = time.perf_counter()
     res0 = base.check()
     queries.append(SmtQuery(f"M={M} base: Init ⇒ Inv", str(res0), time.perf_counter() - t0,
-                            base.to_smt2() if keep_smt2 else ""))
+                            smt2_of(base) if keep_smt2 else ""))
     if res0 != z3.unsat:
         notes.append(f"M={M}: the initial state does not satisfy the invariant")
         return _SizeResult({cid: False for cid in CLAIMS}, notes)
@@ -614,7 +614,14 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
         for mut in MUTANTS:
             if mut.target != cid:
                 continue
-            cex = bmc_counterexample(mut.code(), cid)
+            try:
+                mut_code = mut.code()
+            except ValueError as err:  # the code under proof is not the one the mutants were written for
+                ok[cid] = False
+                details.append(f"mutant {mut.name} does not apply to the code under proof ({err}): the "
+                               "mutation evidence is missing")
+                continue
+            cex = bmc_counterexample(mut_code, cid)
             if cex is None:
                 ok[cid] = False
                 details.append(f"mutant {mut.name} ({mut.description}) was NOT rejected: proof too weak")
@@ -632,6 +639,14 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
             details.append("exactness: the shipped gate violates the claim for every M ≤ "
                            f"{max_m}, l ≤ M and R outside the condition (witness traces)")
         status: Status = "PROVED" if ok[cid] else "UNKNOWN"
+        if not ok[cid]:  # the code under proof fails: look for a concrete trace from the initial state
+            own = bmc_counterexample(code, cid)
+            if own is not None:
+                status = "REFUTED"
+                own["description"] = f"the {code.name} gate violates {cid}: shortest trace from the initial state"
+                cexs.insert(0, own)
+                details.insert(0, f"REFUTED: the {code.name} gate violates {cid} (BMC trace of "
+                                  f"{len(own['flags'])} steps, M = {own['params']['M']})")
         results.append(ClaimResult(
             id=cid, statement=statement, status=status, expected="PROVED",
             seconds=seconds[cid] + time.perf_counter() - t1,

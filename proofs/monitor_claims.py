@@ -26,7 +26,7 @@ from argus_kernel.config import KernelConfig
 from argus_kernel.monitor import collision_rule
 from argus_kernel.prediction import enlargement
 from argus_kernel.scene import ActorKind
-from proofs.claims import ClaimResult, SmtQuery, Status
+from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
 from proofs.translate import method_source, translate
 
 __all__ = ["COUNTEREXAMPLE_SCENE", "prove_eventual_flag", "run_monitor_claims"]
@@ -133,7 +133,7 @@ def prove_eventual_flag(source: str | None = None, horizon: int = 60, keep_smt2:
         t0 = time.perf_counter()
         res = solver.check()
         queries.append(SmtQuery(f"F-b.eventual span {n}", str(res), time.perf_counter() - t0,
-                                solver.to_smt2() if keep_smt2 else ""))
+                                smt2_of(solver) if keep_smt2 else ""))
         if res == z3.sat:
             m = solver.model()
             cex = {"span": n, "tp": m.eval(tp, model_completion=True).as_long(),

@@ -17,11 +17,13 @@ Provider = Callable[..., list[ClaimResult]]
 def providers() -> list[tuple[str, Provider]]:
     """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
     from proofs.enlargement import run_enlargement_claim
+    from proofs.fa_claim import run_fa_claim
     from proofs.fc_proofs import run_fc_claims
     from proofs.fd_claim import run_fd_claim
 
     return [
         ("takeover gate G1–G8", run_gate_claims),
+        ("initial state F-a", run_fa_claim),
         ("hazard monitor F-b", run_monitor_claims),
         ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),
         ("mitigator F-c", run_fc_claims),

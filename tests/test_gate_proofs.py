@@ -67,7 +67,7 @@ def test_verify_cli_json_reports_every_claim_with_its_expected_outcome() -> None
     expected = {"F-b": "REFUTED", "F-b.prediction": "EVIDENCED", "F-b.eventual": "PROVED",
                 "F-b.enlargement": "EVIDENCED", "F-c.envelope": "PROVED", "F-c.raw-idm": "REFUTED",
                 "F-c.envelope-idm": "PROVED", "F-c.no-stall": "PROVED", "F-c.static-leader-stall": "REFUTED",
-                "F-d": "EVIDENCED"}
+                "F-d": "EVIDENCED", "F-a": "EVIDENCED"}
     for cid, status in expected.items():
         c = claims[cid]
         assert c["status"] == status == c["expected"] and c["holds"] and c["assumptions"], cid

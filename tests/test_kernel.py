@@ -15,6 +15,7 @@ from argus_kernel import (
     EgoState,
     Frame,
     InputError,
+    KernelConfig,
     NavPoint,
     Scene,
     Trajectory,
@@ -156,3 +157,38 @@ def test_a_bad_frame_does_not_poison_the_monitor_memory() -> None:
     assert bad.record["input_errors"] and bad.record["monitor"] is None
     good = k.step(frame(2, x=0.8, actors=(Actor(3, ActorKind.VEHICLE, 20.2, 0.0, 0.0, 2.0, 4.9, 2.1),)))
     assert not good.record["input_errors"] and good.collision_frame is not None  # still predicted
+
+
+@pytest.mark.parametrize("l_", [1, 3, 4])
+def test_Fd_takeover_in_the_frame_condition_3_is_met_with_the_mitigator_trajectory(l_: int) -> None:
+    """F-d (SPEC §5): the frame in which the l-th collision flag enters the window is already dispatched by
+    the mitigator (zero frames of gate latency, G1 at kernel level), and its step time is recorded against
+    the frame budget (the measured worst case is F-d's measurement in `argus-kernel verify`)."""
+    k = ArgusKernel(KernelConfig().replace(l=l_))
+    flags = 0
+    for t in range(8):
+        f = frame(t, x=0.4 * t, actors=(OBSTACLE,))
+        d = k.step(f)
+        flags += d.flags.collision
+        if flags < l_:
+            assert d.controller is Control.ADS and d.trajectory == f.ads
+        else:
+            assert d.controller is Control.MITIGATOR and d.trajectory != f.ads and d.record["mitigator"]
+            assert 0.0 < d.record["timings"]["step_ms"] and d.record["overrun"] is (
+                d.record["timings"]["step_ms"] > KernelConfig().frame_budget_ms)
+            break
+    else:
+        pytest.fail("no takeover")
+
+
+def test_Fa_claim_rejects_a_check_that_always_holds(monkeypatch: pytest.MonkeyPatch) -> None:
+    """F-a's evidence (proofs/fa_claim.py) fails on a wrong variant of the check: one that always reports
+    s_0 ∈ Φ_safe."""
+    from proofs.fa_claim import run_fa_claim
+
+    assert run_fa_claim()[0].status == "EVIDENCED"
+    monkeypatch.setattr(ArgusKernel, "_initial_state_check",
+                        lambda self, frame, result, errors: {"claim": "F-a", "checked": True, "holds": True,
+                                                             "leaders": 1, "outside_phi_safe": []})
+    res = run_fa_claim()[0]
+    assert res.status == "REFUTED" and res.counterexamples
