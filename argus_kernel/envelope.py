@@ -63,6 +63,7 @@ __all__ = [
     "envelope_select",
     "envelope_speed",
     "phi_safe",
+    "phi_safe_min_gap",
     "restart_gap",
     "sqrt_ratio",
 ]
@@ -145,6 +146,20 @@ def phi_safe(v: float, gap: float, v_lead: float, *, dt: float, b_ego: float, B_
     room = 8 * b_ego * B_lead * (gap - margin) + 4 * b_ego * v_lead * v_lead - b_ego * b_ego * B_lead * dt * dt
     w = v + a_max * dt
     return gap >= margin and room >= 4 * b_ego * B_lead * (2 * v * dt + a_max * dt * dt) + 4 * B_lead * w * w
+
+
+def phi_safe_min_gap(v: float, v_lead: float, *, dt: float, b_ego: float, B_lead: float, a_max: float,
+                     margin: float, hi: float = 1000.0, iterations: int = 60) -> float:
+    """The least gap in Φ_safe for speeds (v, v_lead), by bisection on `phi_safe` itself (Φ_safe is
+    monotone in the gap): for plots and reports, so they draw the set the proofs are about."""
+    lo = 0.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if phi_safe(v, mid, v_lead, dt=dt, b_ego=b_ego, B_lead=B_lead, a_max=a_max, margin=margin):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def envelope_radicand(v: float, gap: float, v_lead: float, *, dt: float, b_ego: float, B_lead: float,

@@ -65,3 +65,12 @@ def test_Fc_the_raw_idm_alone_does_collide_somewhere_on_the_same_grid() -> None:
         if closed_loop(raw, v, gap, v_lead, 8.0, 4.0) <= 0.0:
             hits.append((v, v_lead, gap))
     assert hits, "expected the raw IDM to rear-end the leader from some state inside Φ_safe"
+
+
+@pytest.mark.parametrize(("v", "v_lead"), [(0.0, 0.0), (10.0, 0.0), (20.0, 10.0), (5.0, 25.0)])
+def test_phi_safe_min_gap_is_the_boundary_of_phi_safe(v: float, v_lead: float) -> None:
+    from argus_kernel.envelope import phi_safe_min_gap
+
+    g = phi_safe_min_gap(v, v_lead, **ENV)
+    assert phi_safe(v, g, v_lead, **ENV) and not phi_safe(v, g - 1e-6, v_lead, **ENV)
+    assert g == pytest.approx(min_safe_gap(v, v_lead), abs=1e-9)
