@@ -39,6 +39,7 @@ Runtime imports: standard library only.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -334,6 +335,12 @@ def _premise(d: Mapping[str, Any]) -> bool:
     return isinstance(fc, Mapping) and bool(fc.get("leader_at_takeover")) and bool(fc.get("in_phi_safe"))
 
 
+def _natural(text: str) -> tuple[tuple[int, float | str], ...]:
+    """Sort key that orders numbers by value ("M=3" before "M=10")."""
+    return tuple((0, float(tok)) if tok[0].isdigit() else (1, tok)
+                 for tok in re.findall(r"\d+(?:\.\d+)?|\D+", text))
+
+
 def _fc_cell(fc: Any) -> str:
     if not isinstance(fc, Mapping):
         return "n/a"
@@ -401,6 +408,7 @@ def summarise(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                "precision": g["takeovers"]["precision"], "recall": g["takeovers"]["recall"],
                "F3": g["takeovers"]["F3"], **_subset(g, SCORES)}
               for g in groups if g["kernel"] and g["variant"] not in _NON_SWEEP]
+    sweeps.sort(key=lambda r: (str(r["ads"]), _perception_key(r["perception"]), _natural(str(r["variant"]))))
 
     return {
         "groups": groups,
