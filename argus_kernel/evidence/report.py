@@ -161,7 +161,8 @@ def _markdown(evidence: Mapping[str, Any], closed_md: str | None, images: Sequen
                         f"{sum(q['result'] == 'sat' for q in files)} sat).", ""]
             if c["artifacts"]:
                 out += ["*About*: " + ", ".join(f"`{a}`" for a in c["artifacts"]), ""]
-    out += ["## Safety case", "", gsn_md.split("\n", 2)[2] if gsn_md.startswith("# ") else gsn_md, ""]
+    gsn_body = gsn_md.split("\n", 2)[2] if gsn_md.startswith("# ") else gsn_md
+    out += ["## Safety case", "", re.sub(r"^## ", "### ", gsn_body, flags=re.M), ""]
     out += ["## Traceability matrix", "",
             "| requirement | title | proofs | property suites | tests passed | tests failed | status |",
             "|---|---|---|---|---|---|---|"]
