@@ -32,7 +32,8 @@ pre{padding:.6em;overflow-x:auto;max-height:28em}img{max-width:100%}
 .ok{color:#15803d;font-weight:700}.bad{color:#b91c1c;font-weight:700}
 details{margin:.3em 0}summary{cursor:pointer}
 """
-_STATUS_MARK = {"PROVED": "✅ PROVED", "EVIDENCED": "🔵 EVIDENCED", "REFUTED": "❌ REFUTED", "UNKNOWN": "⚠️ UNKNOWN"}
+_STATUS_MARK = {"PROVED": "**PROVED**", "EVIDENCED": "**EVIDENCED**", "REFUTED": "**REFUTED**",
+                "UNKNOWN": "**UNKNOWN**"}  # plain text: emoji need fonts an assessor's machine may not have
 
 
 def _plot_safe_set(evidence: Mapping[str, Any], path: Path) -> bool:
