@@ -156,7 +156,8 @@ def _html_node(node: Node, status: Mapping[str, str], expected: Mapping[str, str
     for cid in (*node.claims, *((node.artifact,) if node.artifact else ())):
         st = status.get(cid, "not run")
         exp = expected.get(cid)
-        note = "" if exp is None or exp == st else f" (expected {exp})"
+        note = "" if exp is None else (f" (expected {exp})" if exp != st else
+                                         (" (as expected: a kept refutation)" if st == "REFUTED" else ""))
         ev.append(f'<span class="ev" style="color:{_STATUS_COLOURS.get(st, "#111")}">{_html.escape(cid)}: '
                   f"{_html.escape(st)}{_html.escape(note)}</span>")
     kids = "".join(_html_node(c, status, expected) for c in node.children)
