@@ -41,7 +41,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap"]
+__all__ = ["obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap", "segments_meet_boxes"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -206,4 +206,35 @@ def obb_corners(x: npt.ArrayLike, y: npt.ArrayLike, heading: npt.ArrayLike, leng
         a, b = sl * hl, sw * hw
         out[..., k, 0] = X + a * c - b * s
         out[..., k, 1] = Y + a * s + b * c
+    return out
+
+
+def segments_meet_boxes(segments: npt.ArrayLike, x: npt.ArrayLike, y: npt.ArrayLike, heading: npt.ArrayLike,
+                        half_length: npt.ArrayLike, half_width: npt.ArrayLike) -> BoolArray:
+    """For each box k (centre, heading, half extents; arrays of shape (K,)), whether any segment
+    (S, 4) = (x0, y0, x1, y1) meets it (closed sets). Liang–Barsky clipping of every segment in every box's
+    frame, vectorised over (K, S); used for road boundaries, which are polylines."""
+    seg = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
+    bx, by, bh = (np.asarray(v, dtype=np.float64).reshape(-1, 1) for v in (x, y, heading))
+    hl = np.asarray(half_length, dtype=np.float64).reshape(-1, 1)
+    hw = np.asarray(half_width, dtype=np.float64).reshape(-1, 1)
+    if seg.shape[0] == 0 or bx.shape[0] == 0:
+        return np.zeros(bx.shape[0], dtype=np.bool_)
+    c, s = np.cos(bh), np.sin(bh)
+    ax0, ay0 = seg[None, :, 0] - bx, seg[None, :, 1] - by
+    ax1, ay1 = seg[None, :, 2] - bx, seg[None, :, 3] - by
+    px, py = ax0 * c + ay0 * s, -ax0 * s + ay0 * c
+    qx, qy = ax1 * c + ay1 * s, -ax1 * s + ay1 * c
+    dx, dy = qx - px, qy - py
+    t0 = np.zeros_like(px)
+    t1 = np.ones_like(px)
+    ok = np.ones(px.shape, dtype=np.bool_)
+    for p, q in ((-dx, px + hl), (dx, hl - px), (-dy, py + hw), (dy, hw - py)):
+        parallel = np.abs(p) < 1e-12
+        ok &= ~(parallel & (q < 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(parallel, 0.0, q / np.where(parallel, 1.0, p))
+        t0 = np.where(~parallel & (p < 0.0), np.maximum(t0, r), t0)
+        t1 = np.where(~parallel & (p > 0.0), np.minimum(t1, r), t1)
+    out: BoolArray = np.any(ok & (t0 <= t1), axis=1)
     return out

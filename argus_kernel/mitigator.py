@@ -121,9 +121,11 @@ class HazardMitigator:
         """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
         (1) the moving actors whose predicted boxes (the monitor's, enlarged) meet the enlarged ego boxes,
         except actors right behind the ego in its own lane (a follower must not hold the ego still), and
-        (2) a "swept" leader per static obstacle that the ego's own box (not enlarged, plus
-        ``_SWEPT_MARGIN``) would touch along the path, with the gap the distance driven before the touching
-        pose: the grid's inflation does not bound the corners of a turning box, this does."""
+        (2) a "swept" leader per static obstacle that the ego's own box
+        (not enlarged, plus ``_SWEPT_MARGIN``) would touch along the path, with the gap the distance driven
+        before the touching pose (0 when the margin touches already): the grid's inflation does not bound
+        the corners of a turning box, this does. Skipped only when the ego's box itself already overlaps
+        (stopping cannot help then)."""
         cfg = self.config
         ego = frame.ego
         wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
@@ -148,21 +150,30 @@ class HazardMitigator:
                 continue  # a follower in the ego's lane
             out.append(monitor.actor_ids[int(j)])
         swept: list[Leader] = []
+        m = _SWEPT_MARGIN
+        own = Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m), ev)
+        travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
+
+        def first_touch(touch: np.ndarray, really: bool) -> int | None:
+            """Index of the first pose whose box (with margin) touches; None if none, or if the ego's own
+            box already overlaps at the current pose (stopping cannot help then; moving on may)."""
+            if not touch.any():
+                return None
+            first = int(np.argmax(touch))
+            return None if first == 0 and really else first
+
         if static.any():
-            m = _SWEPT_MARGIN
-            own = Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m),
-                              ev)
             k = np.flatnonzero(static)
             touch = obb_overlap(own.x, own.y, own.c, own.s, own.hl, own.hw, ab.x[k, :1], ab.y[k, :1], ab.c[k, :1],
                                 ab.s[k, :1], ab.hl[k, :1], ab.hw[k, :1])
-            travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
+            now = obb_overlap(ego.x, ego.y, math.cos(ego.heading), math.sin(ego.heading), 0.5 * ego.length,
+                              0.5 * ego.width, ab.x[k, 0], ab.y[k, 0], ab.c[k, 0], ab.s[k, 0], ab.hl[k, 0],
+                              ab.hw[k, 0])
             for row, j in enumerate(k):
-                if touch[row].any():
-                    first = int(np.argmax(touch[row]))
-                    if first == 0:
-                        continue  # touching already (perception noise or a scrape): stopping cannot help
-                    swept.append(Leader(monitor.actor_ids[int(j)], "static", float(travelled[first - 1]), 0.0,
-                                        "swept"))
+                first = first_touch(touch[row], bool(np.atleast_1d(now)[row]))
+                if first is not None:
+                    swept.append(Leader(monitor.actor_ids[int(j)], "static", float(travelled[max(first - 1, 0)]),
+                                        0.0, "swept"))
         return tuple(out), tuple(swept)
 
     def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:

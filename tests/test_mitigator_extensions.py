@@ -98,3 +98,13 @@ def test_ablation_switches_change_the_plan() -> None:
     assert float(np.max(np.abs(no_rr.trajectory.waypoints[:, 1]))) < 0.1  # the Bézier through it
     assert any(lead.id == "parked" for lead in no_rr.leaders)  # augmentation still makes it a leader
     assert not idm.leaders and idm.speed > no_rr.speed  # IDM-only: no leader at all, drives on
+
+
+def test_swept_leader_at_gap_zero_when_only_the_margin_touches_and_none_when_already_overlapping() -> None:
+    """A static box within the swept margin of the ego's current pose: stop (gap 0) instead of driving on
+    along it; a box the ego's own box already overlaps: no swept leader (stopping cannot undo a contact)."""
+    margin_only = Actor("van", ActorKind.STATIC, 0.0, 1.05 + 0.5 + 0.1, 0.0, 0.0, 6.0, 1.0)  # 0.1 m beside
+    overlapping = Actor("van", ActorKind.STATIC, 0.0, 1.05 + 0.5 - 0.1, 0.0, 0.0, 6.0, 1.0)
+    (lead,) = _check([margin_only], STRAIGHT)[1]
+    assert lead.reason == "swept" and lead.gap == 0.0
+    assert _check([overlapping], STRAIGHT)[1] == []

@@ -313,6 +313,7 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                           "seed": run.get("seed"), "kind": v["kind"], "t": v["t"], "frame": v["frame"],
                           "other": v.get("other"), "detail": v.get("detail", ""),
                           "takeover_start": None if tk is None else tk["start"], "in_phi_safe": phi,
+                          "brake_avoidable": None if tk is None else tk.get("brake_avoidable"),
                           "fc": v.get("fc")})
     items.sort(key=lambda d: (str(d["scenario"]), str(d["ads"]), _perception_key(d["perception"]),
                               str(d["variant"]), int(d["seed"] or 0), float(d["t"]), str(d["kind"])))
@@ -320,6 +321,8 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "count_in_phi_safe": sum(1 for d in items if d["in_phi_safe"] is True),
             "count_outside_phi_safe": sum(1 for d in items if d["in_phi_safe"] is False),
             "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None),
+            "count_in_phi_safe_brake_avoidable": sum(1 for d in items if d["in_phi_safe"] is True
+                                                     and d["brake_avoidable"] is True),
             "count_fc_premise": sum(1 for d in items if _premise(d)),
             "count_fc_premise_without_augmentation": sum(1 for d in items if _premise(d)
                                                          and d["variant"] in _NO_AUGMENTATION)}
@@ -523,16 +526,21 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 "",
                 "\"In Φ_safe\" is checked at the takeover frame against the mitigator's leaders. F-c's premise "
                 "(\"F-c\" column) asks more: the actor hit was a leader at the takeover (ahead in the ego's lane, "
-                "same direction or static) and the ego was in Φ_safe with respect to it. Collisions with F-c's "
+                "same direction or static) and the ego was in Φ_safe with respect to it. \"Brake\" says whether "
+                "full braking from the takeover state would have avoided every contact (exact counterfactual on "
+                "the simulator; \"no\": the state was already doomed, a crossing car or a road edge that no "
+                "braking controller escapes). Collisions after a takeover inside Φ_safe from which braking "
+                f"avoids every contact: **{mc.get('count_in_phi_safe_brake_avoidable', 0)}**. Collisions with F-c's "
                 f"premise holding: **{mc.get('count_fc_premise', 0)}**, of which "
                 f"{mc.get('count_fc_premise_without_augmentation', 0)} in the ablation variants without leading-actor "
                 "augmentation (they drop leaders F-c's envelope is applied to, so these are expected and show "
                 "what augmentation is for); any other would falsify F-c in closed loop.", ""]
         if mc["list"]:
             out += _table(["Scenario", "ADS", "Perception", "Variant", "Seed", "t (s)", "Kind", "Other",
-                           "In Φ_safe", "F-c", "Detail"],
+                           "In Φ_safe", "Brake", "F-c", "Detail"],
                           [[d["scenario"], d["ads"], _fmt(d["perception"], 0), d["variant"], _fmt(d["seed"], 0),
                             _fmt(d["t"], 2), d["kind"], _fmt(d["other"], 0), _fmt(d["in_phi_safe"], 0),
-                            _fc_cell(d.get("fc")), d["detail"]] for d in mc["list"]])
+                            _fmt(d.get("brake_avoidable"), 0), _fc_cell(d.get("fc")), d["detail"]]
+                           for d in mc["list"]])
             out.append("")
     return "\n".join(out).rstrip("\n") + "\n"

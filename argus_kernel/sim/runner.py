@@ -9,7 +9,9 @@ Takeovers (ADS → mitigator transitions of the dispatched controller) are class
 3-second rule (§RQ3, after ThirdEye): a takeover is *necessary* when the bare ADS, forked from the world at
 the takeover frame and left in control, commits a violation within 3 s (the simulator is deterministic, so
 this counterfactual is exact). At the takeover frame the ego state is checked against Φ_safe for every
-leader the mitigator found (`argus_kernel.envelope.phi_safe`, SPEC §5 F-a/F-c).
+leader the mitigator found (`argus_kernel.envelope.phi_safe`, SPEC §5 F-a/F-c), and, because that set
+says nothing about crossing actors or road edges, the exact counterfactual "would full braking from here
+avoid every contact?" is recorded too (`brake_avoidable`).
 """
 
 from __future__ import annotations
@@ -84,6 +86,22 @@ def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
         v = w.violations[n0]
         return {"kind": v.kind, "t": round(v.t, 4)}
     return None
+
+
+def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
+    """Could full braking from this world state avoid every contact for ``horizon_s``? The exact
+    counterfactual on a copy of the world: the ego is commanded to stop straight ahead (through the same
+    controller, one frame of latency), everyone else behaves as they would. False means the state was
+    already doomed whatever the mitigator did (a crossing car that hits a stopped ego, a road edge too
+    close to stop before), i.e. outside any safe set a braking controller can keep."""
+    w = copy.deepcopy(world)
+    n0 = len(w.violations)
+    end = w.frame + round(horizon_s / w.dt)
+    c, s = math.cos(w.ego.heading), math.sin(w.ego.heading)
+    while w.done is None and w.frame < end:
+        wps = np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)])
+        w.step(wps, 0.0)
+    return not any(v.kind.startswith("collision") for v in w.violations[n0:])
 
 
 def _triggers(gate: dict[str, Any], errors: list[str]) -> list[str]:
@@ -197,7 +215,8 @@ def run(spec: RunSpec) -> dict[str, Any]:
                 snapshot = _snapshot(world)
                 takeovers.append({"start": t, "end": None,
                                   "trigger": _triggers(decision.record["gate"], decision.record["input_errors"]),
-                                  "in_phi_safe": inside, "outside_leaders": outside, "necessary": cf is not None,
+                                  "in_phi_safe": inside, "outside_leaders": outside,
+                                  "brake_avoidable": brake_avoidable(world), "necessary": cf is not None,
                                   "counterfactual": cf})
             elif controller is Control.ADS and prev is Control.MITIGATOR:
                 takeovers[-1]["end"] = t
