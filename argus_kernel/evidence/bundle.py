@@ -386,11 +386,10 @@ def run_evidence(opts: EvidenceOptions) -> int:
 
     out = opts.out
     out.mkdir(parents=True, exist_ok=True)
-    for stale in ("smt2",):
-        if (out / stale).is_dir():
-            import shutil
+    if (out / "smt2").is_dir():  # a previous bundle's queries must not survive into this one
+        import shutil
 
-            shutil.rmtree(out / stale)
+        shutil.rmtree(out / "smt2")
     step_times: dict[str, float] = {}
     solver = _z3_version()
     claims: list[dict[str, Any]] | None = None

@@ -99,23 +99,22 @@ class PlannerADS:
         target = plan.d_at
         ramp = max(6.0, 4.0 + 1.5 * v)
 
+        # merge: the route changes lane within 40 m and the target lane is not free → hold the lane
+        held: float | None = None
+        if fl.merge_gap_check and abs(target(s_e + 30.0) - d_e) > 1.5:
+            dl = target(s_e + 30.0)
+            if any(abs(d - dl) < 2.5 and -20.0 <= s - s_e <= 12.0 for s, d, a in sd if a[1] == "VEHICLE"):
+                held = d_e
+
         def d_path(s: float) -> float:
+            if held is not None:
+                return held
             d = target(s)
             if self._bypass is not None:
                 s0, s1, dl = self._bypass
                 w = _ramp((s - s0) / ramp) * (1.0 - _ramp((s - s1) / 15.0))
                 d = d + w * (dl - d)
             return d
-
-        # merge: the route changes lane within 40 m and the target lane is not free
-        if fl.merge_gap_check and abs(target(s_e + 30.0) - d_e) > 1.5:
-            dl = target(s_e + 30.0)
-            busy = any(abs(d - dl) < 2.5 and -20.0 <= s - s_e <= 12.0 for s, d, a in sd if a[1] == "VEHICLE")
-            if busy:
-                d_hold = d_e
-
-                def d_path(s: float) -> float:
-                    return d_hold
 
         half = 0.5 * ego.width
         leaders: list[tuple[float, float]] = []

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from argus_kernel.geometry import obb_overlap
+from argus_kernel.geometry import obb_overlap, segments_meet_boxes
 from argus_kernel.idm import idm_acceleration
 from argus_kernel.sim.road import Polyline, Road, RoutePlan
 from argus_kernel.sim.vehicle import ActuatorLimits, VehicleController, VehicleState, commanded_speed
@@ -213,7 +213,8 @@ class World:
                 return False
         return True
 
-    def _drive_idm(self, idx: int, a: SimActor, s: FloatArray, d: FloatArray) -> None:
+    def _drive_idm(self, idx: int, a: SimActor, s: FloatArray, d: FloatArray,
+                   others: list[tuple[float, float, float, float, str]]) -> None:
         road, st = self.road, a.state
         k = idx + 1  # index in (s, d): 0 is the ego
         direction = road.lane_direction(a.lane)
@@ -227,8 +228,6 @@ class World:
         # leader along the lane (the ego included), the corridor covering the lane change
         lo, hi = min(a.d_from, a.d_to, d_now), max(a.d_from, a.d_to, d_now)
         gap, lead_v, lead_static = math.inf, 0.0, False
-        others = [(self.ego.length, self.ego.width, self.ego.speed, self.ego.heading, "VEHICLE")] + \
-                 [(o.state.length, o.state.width, o.state.speed, o.state.heading, o.kind) for o in self.actors]
         for j in range(len(s)):
             if j == k:
                 continue
@@ -317,9 +316,12 @@ class World:
                 sig.started = t
         s, d = self._sd()
         self.ego_s = float(s[0])
+        # (length, width, speed, heading, kind) of everyone, the ego first, in the order of (s, d)
+        others = [(self.ego.length, self.ego.width, self.ego.speed, self.ego.heading, "VEHICLE")] + \
+                 [(o.state.length, o.state.width, o.state.speed, o.state.heading, o.kind) for o in self.actors]
         for i, a in enumerate(self.actors):
             if a.behaviour == "idm":
-                self._drive_idm(i, a, s, d)
+                self._drive_idm(i, a, s, d, others)
         ex, ey = self.ego.x, self.ego.y
         self.distance += self.ego_controller.advance(self.ego)
         for a in self.actors:
@@ -391,30 +393,12 @@ class World:
 
     def _hits_boundary(self) -> bool:
         ego = self.ego
-        if not len(self._bseg):
-            return False
-        c, sn = math.cos(ego.heading), math.sin(ego.heading)
-        hl, hw = 0.5 * ego.length, 0.5 * ego.width
         seg = self._bseg
+        if not len(seg):
+            return False
         near = np.minimum(np.hypot(seg[:, 0] - ego.x, seg[:, 1] - ego.y),
                           np.hypot(seg[:, 2] - ego.x, seg[:, 3] - ego.y)) < 8.0
         if not near.any():
             return False
-        q = seg[near]
-        # segment endpoints in the ego box frame, then Liang–Barsky clipping against the box
-        px = (q[:, 0] - ego.x) * c + (q[:, 1] - ego.y) * sn
-        py = -(q[:, 0] - ego.x) * sn + (q[:, 1] - ego.y) * c
-        qx = (q[:, 2] - ego.x) * c + (q[:, 3] - ego.y) * sn
-        qy = -(q[:, 2] - ego.x) * sn + (q[:, 3] - ego.y) * c
-        dx, dy = qx - px, qy - py
-        t0 = np.zeros(len(q))
-        t1 = np.ones(len(q))
-        ok = np.ones(len(q), dtype=bool)
-        for p_, q_ in ((-dx, px + hl), (dx, hl - px), (-dy, py + hw), (dy, hw - py)):
-            par = np.abs(p_) < 1e-12
-            ok &= ~(par & (q_ < 0))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                r = np.where(par, 0.0, q_ / np.where(par, 1.0, p_))
-            t0 = np.where(~par & (p_ < 0), np.maximum(t0, r), t0)
-            t1 = np.where(~par & (p_ > 0), np.minimum(t1, r), t1)
-        return bool(np.any(ok & (t0 <= t1)))
+        return bool(segments_meet_boxes(seg[near], ego.x, ego.y, ego.heading, 0.5 * ego.length,
+                                        0.5 * ego.width)[0])
