@@ -42,6 +42,7 @@ _T = TypeVar("_T")
 
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
 _BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
+                                 "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict",
                                  "envelope_enabled")
 IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
 """Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
@@ -339,6 +340,37 @@ class KernelConfig:
         doc="Also add as leaders the actors predicted to meet the ego along the mitigator's own rerouted path "
         "(ego tracking prediction vs the monitor's actor boxes; same-lane followers excluded), so a "
         "rerouted lane change yields to traffic in the target lane. Only lowers the dispatched speed.",
+    )
+    mitigator_clear_side_colliders: bool = _param(
+        False, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4: every predicted collider is a leader); issue 6",
+        doc="A predicted colliding vehicle that crosses or comes head-on (heading ≥ 60° off the path) and whose "
+        "near edge along the path is already behind the ego's front bumper is not a leader: braking cannot "
+        "keep it off the ego's side and only holds the ego in its path, so the ego drives on and clears it.",
+    )
+    recovery_strict: bool = _param(
+        False, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (paper Eq. recovery ORs the takeover flags); issue 6",
+        doc="While the mitigator drives, the ADS trajectory's collision flag is 'some collision is predicted' "
+        "(C^t exists), not the paper's C^t ≤ C^{t−1}: that test asks whether the ADS shows a tendency to "
+        "avoid the hazard, which its successive trajectories cannot show while it does not drive (a "
+        "collision predicted at a constant time ahead never flags). And its stall flag is also set when the "
+        "ADS trajectory comes to rest within `stall_lookahead` m behind a static obstacle: the stall it "
+        "would commit on its return. Only the recovery buffer and the gate's inputs during a takeover change.",
+    )
+    stall_lookahead: float = _param(
+        5.0, unit="m", rng=FieldRange("float", 0.0, 50.0),
+        source=f"{_SRC_CHOICE}; used with recovery_strict only",
+        doc="How far ahead of the ego box at its predicted standstill a static obstacle counts as the reason "
+        "for it (recovery_strict).",
+    )
+    reroute_clearance_cap: bool = _param(
+        False, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4: fixed inflations); issue 6",
+        doc="The occupancy grid's boundary and obstacle inflations never exceed the ego's current clearance "
+        "from them (minus one cell diagonal): an ego already closer than the inflation (a hand-back beside "
+        "a parked car, an ADS hugging the road edge) is not sent on a sharp sideways escape out of its own "
+        "cell, whose swinging corners meet the very edge it escapes.",
     )
     envelope_b_ego: float = _param(
         8.0, unit="m/s²", rng=FieldRange("float", 0.0, 50.0, low_open=True),

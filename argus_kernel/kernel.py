@@ -30,7 +30,7 @@ from argus_kernel.envelope import phi_safe
 from argus_kernel.gate import TakeoverGate
 from argus_kernel.leaders import find_leaders
 from argus_kernel.mitigator import HazardMitigator
-from argus_kernel.monitor import HazardMonitor
+from argus_kernel.monitor import HazardMonitor, recovery_flags
 from argus_kernel.scene import (
     ActorKind,
     Decision,
@@ -194,6 +194,11 @@ class ArgusKernel:
         timings["monitor_ms"] = (time.perf_counter_ns() - t0) / 1e6
         hazardous = HazardFlags(collision=True, signal=True, stall=False)
         flags = hazardous if errors or result is None else result.flags
+        if result is not None and not errors and self.config.recovery_strict \
+                and self.gate.control is Control.MITIGATOR:
+            flags = recovery_flags(frame, result, self.config)
+            if flags != result.flags:
+                reasons.append("recovery_strict: the ADS trajectory is not yet safe to return to")
         t0 = time.perf_counter_ns()
         gate_control = self.gate.step(flags)
         timings["gate_ms"] = (time.perf_counter_ns() - t0) / 1e6

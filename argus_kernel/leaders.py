@@ -6,7 +6,9 @@ Leaders of the ego along its (rerouted) path:
   width on each side);
 * every actor the monitor predicts to collide with the ego within the horizon (its colliders), except a
   static collider outside the corridor of the (rerouted) path: it cannot move into the path, and the
-  rerouting already avoids it (without this the ego stops beside the obstacle it is bypassing);
+  rerouting already avoids it (without this the ego stops beside the obstacle it is bypassing); and,
+  with ``clear_side_colliders`` only, except a crossing or oncoming vehicle that has already reached the
+  ego's side (braking would hold the ego in its path);
 * every static obstacle in the corridor;
 * every active stop-signal region in the corridor: a virtual static leader standing at the stop line, with
   standstill gap `stop_line_gap` so that the ego stops inside the region;
@@ -92,10 +94,20 @@ def _extent_along(length: float, width: float, rel: float) -> float:
     return 0.5 * (abs(math.cos(rel)) * length + abs(math.sin(rel)) * width)
 
 
+def _at_side(actor: Actor, rel: float, near_edge: float, half_l: float) -> bool:
+    """A vehicle crossing the path or coming head-on (heading at least 60° off the path) whose near edge
+    along the path (``near_edge``, from the ego's centre) is already behind the ego's front bumper: the ego
+    occupies the band the actor will sweep, and stopping keeps it there; only driving on clears it."""
+    return actor.kind is ActorKind.VEHICLE and math.cos(rel) <= 0.5 and near_edge < half_l
+
+
 def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], colliders: tuple[int | str, ...],
                  signals: tuple[StopSignal, ...], active_signal_ids: tuple[int | str, ...],
-                 blockage: tuple[float, float] | None, *, stop_region_size: float) -> list[Leader]:
-    """The leaders of SPEC §4 for the ego following `path` (see module docstring)."""
+                 blockage: tuple[float, float] | None, *, stop_region_size: float,
+                 clear_side_colliders: bool = False) -> list[Leader]:
+    """The leaders of SPEC §4 for the ego following `path` (see module docstring). With
+    ``clear_side_colliders`` (`KernelConfig.mitigator_clear_side_colliders`), a colliding vehicle that
+    crosses or comes head-on and has already reached the ego's side is not a leader (`_at_side`)."""
     frame = PathFrame(path)
     half_w = 0.5 * ego.width
     half_l = 0.5 * ego.length
@@ -114,6 +126,8 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
             gap = max(0.0, float(s[j]) - half_l - along)
             speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
             kind = _KIND_NAME.get(a.kind, "vehicle")
+            if a.id in collider_set and clear_side_colliders and _at_side(a, rel, float(s[j]) - along, half_l):
+                continue
             if a.id in collider_set and not (kind == "static" and not in_corridor):
                 if float(s[j]) + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)

@@ -111,7 +111,8 @@ class HazardMitigator:
         cfg = self.config
         leaders = tuple(find_leaders(frame.ego, rr.waypoints, frame.scene.actors, colliders,
                                      frame.scene.stop_signals, monitor.active_signals,
-                                     rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size))
+                                     rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size,
+                                     clear_side_colliders=cfg.mitigator_clear_side_colliders))
         if not cfg.mitigator_augmentation:  # RQ4 ablation: plain IDM behind the nearest actor in the corridor
             leaders = tuple(lead for lead in leaders if lead.reason == "corridor" and lead.kind != "static")
         return leaders

@@ -39,7 +39,7 @@ from argus_kernel.prediction import (
 )
 from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
 
-__all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "stop_region"]
+__all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "recovery_flags", "stop_region"]
 
 _KIND_CODE: dict[ActorKind | str, int] = {ActorKind.VEHICLE: 0, ActorKind.PEDESTRIAN: 1, ActorKind.STATIC: 2}
 
@@ -248,3 +248,64 @@ class HazardMonitor:
         flags = HazardFlags(collision=bool(collision), signal=bool(violated), stall=bool(stall))
         return MonitorResult(t, flags, c_t, prev_c, colliders, collider_frames, ego, actors, ids, kinds,
                              overlap, controls, tuple(active), tuple(violated), in_region, tuple(notes))
+
+
+def recovery_flags(frame: Frame, result: MonitorResult, config: KernelConfig) -> HazardFlags:
+    """The flags the gate gets during a takeover with `KernelConfig.recovery_strict` (paper Eq. recovery,
+    strengthened; see that field): collision when any collision of the ADS trajectory is predicted
+    (C^t exists); stall also when the ADS trajectory comes to rest (predicted speed < ε) with a static
+    obstacle within ``config.stall_lookahead`` m ahead of the ego's predicted box there, or when the ego's
+    box placed along the ADS waypoints — continued straight to the distance the horizon covers at the speed
+    limit — meets a static obstacle (the ADS would stop behind it or hit it)."""
+    f = result.flags
+    stall = f.stall or _rests_behind_static(result, config) or _path_blocked(frame, result, config)
+    return HazardFlags(collision=f.collision or result.collision_frame is not None, signal=f.signal,
+                       stall=stall)
+
+
+def _static_boxes(result: MonitorResult) -> tuple[np.ndarray, ...] | None:
+    act = result.actors
+    k = np.flatnonzero(result.actor_kinds == 2)
+    if not k.size:
+        return None
+    return (act.x[k, :1], act.y[k, :1], act.c[k, :1], act.s[k, :1],
+            np.broadcast_to(act.hl, act.x.shape)[k, :1], np.broadcast_to(act.hw, act.x.shape)[k, :1])
+
+
+def _rests_behind_static(result: MonitorResult, config: KernelConfig) -> bool:
+    ego = result.ego
+    boxes = _static_boxes(result)
+    rest = np.flatnonzero(np.asarray(ego.v) < config.epsilon)
+    if boxes is None or not rest.size:
+        return False
+    i = int(rest[0])
+    d = config.stall_lookahead
+    hl = float(np.broadcast_to(ego.hl, ego.x.shape)[i])
+    hw = float(np.broadcast_to(ego.hw, ego.x.shape)[i])
+    c, s = float(ego.c[i]), float(ego.s[i])
+    x, y = float(ego.x[i]) + 0.5 * d * c, float(ego.y[i]) + 0.5 * d * s
+    return bool(np.any(obb_overlap(x, y, c, s, hl + 0.5 * d, hw, *boxes)))
+
+
+def _path_blocked(frame: Frame, result: MonitorResult, config: KernelConfig) -> bool:
+    boxes = _static_boxes(result)
+    if boxes is None:
+        return False
+    ego = frame.ego
+    wps = np.asarray(frame.ads.waypoints, dtype=float).reshape(-1, 2)
+    pts = np.vstack([[ego.x, ego.y], wps])
+    d = np.diff(pts, axis=0)
+    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-6
+    if not keep.any():
+        return False
+    h = np.arctan2(d[keep, 1], d[keep, 0])
+    p = pts[1:][keep]
+    length = float(np.hypot(d[keep, 0], d[keep, 1]).sum())
+    reach = config.horizon * config.dt * max(float(frame.scene.speed_limit), 0.0)
+    if math.isfinite(reach) and reach > length:  # straight on to what the horizon covers at the limit
+        extra = np.arange(1, math.ceil((reach - length) / ego.length) + 1) * ego.length
+        hc, hs = math.cos(float(h[-1])), math.sin(float(h[-1]))
+        p = np.vstack([p, p[-1] + np.outer(np.minimum(extra, reach - length), [hc, hs])])
+        h = np.concatenate([h, np.full(extra.shape, h[-1])])
+    met = obb_overlap(p[:, 0], p[:, 1], np.cos(h), np.sin(h), 0.5 * ego.length, 0.5 * ego.width, *boxes)
+    return bool(np.any(met))

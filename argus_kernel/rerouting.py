@@ -69,6 +69,7 @@ __all__ = [
     "OccupancyGrid",
     "Reroute",
     "bezier_reference",
+    "clearances",
     "occupancy_grid",
     "reroute",
     "reroute_boxes",
@@ -908,6 +909,37 @@ def static_obstacles(scene: Scene) -> FloatArray:
     return np.array(rows, dtype=np.float64).reshape(-1, 5)
 
 
+def clearances(position: Sequence[float], obstacles: npt.ArrayLike,
+               boundaries: Sequence[npt.ArrayLike]) -> tuple[float, float]:
+    """(distance from ``position`` to the nearest obstacle box, to the nearest road-boundary segment); inf
+    when there is none. Boxes (N, 5) as in `occupancy_grid`, boundaries polylines (K, 2)."""
+    px, py = float(position[0]), float(position[1])
+    d_obs = d_bnd = math.inf
+    boxes = np.asarray(obstacles, dtype=np.float64).reshape(-1, 5)
+    if boxes.shape[0]:
+        dx, dy = px - boxes[:, 0], py - boxes[:, 1]
+        c, s = np.cos(boxes[:, 2]), np.sin(boxes[:, 2])
+        u = np.maximum(np.abs(dx * c + dy * s) - 0.5 * boxes[:, 3], 0.0)
+        v = np.maximum(np.abs(-dx * s + dy * c) - 0.5 * boxes[:, 4], 0.0)
+        d_obs = float(np.hypot(u, v).min())
+    segs = [np.concatenate((p[:-1], p[1:]), axis=1) for p in
+            (np.asarray(b, dtype=np.float64).reshape(-1, 2) for b in boundaries) if p.shape[0] >= 2]
+    if segs:
+        S = np.concatenate(segs, axis=0)
+        a, d = S[:, :2], S[:, 2:] - S[:, :2]
+        dd = np.maximum((d * d).sum(axis=1), 1e-300)
+        t = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / dd, 0.0, 1.0)
+        d_bnd = float(np.hypot(a[:, 0] + t * d[:, 0] - px, a[:, 1] + t * d[:, 1] - py).min())
+    return d_obs, d_bnd
+
+
+#: With `KernelConfig.reroute_clearance_cap`, an inflation is capped at the ego's clearance minus this many
+#: cells: a marked cell's centre lies within inflation + one cell of what marked it (`occupancy_grid`), and
+#: the ego's position within half a cell diagonal of its cell's centre, so its cell and the cells beside it
+#: along the obstacle stay free.
+_CLEARANCE_CELLS: Final = 1.5
+
+
 def reroute(ego: EgoState, nav_point: NavPoint, scene: Scene, config: KernelConfig | None = None, *,
             spacing: float = 0.5, inflation: float | None = None,
             boundary_inflation: float | None = None) -> Reroute:
@@ -958,6 +990,10 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
     boxes = np.asarray(obstacles, dtype=np.float64).reshape(-1, 5)
     if not (np.isfinite(boxes).all() and (boxes[:, 3:5] >= 0.0).all()):
         raise ValueError("reroute: obstacle boxes must be finite with sizes ≥ 0")
+    if cfg.reroute_clearance_cap:  # never ask for more clearance than the ego has now (KernelConfig doc)
+        d_obs, d_bnd = clearances((px, py), boxes, boundaries)
+        r_obs = min(r_obs, max(0.0, d_obs - _CLEARANCE_CELLS * cfg.grid_cell))
+        r_bnd = min(r_bnd, max(0.0, d_bnd - _CLEARANCE_CELLS * cfg.grid_cell))
 
     # Lines 1–2: dense waypoint generation.
     dense = sample_dense(bezier_reference((px, py), heading, (nx_, ny_), nh), spacing)

@@ -108,3 +108,61 @@ def test_swept_leader_at_gap_zero_when_only_the_margin_touches_and_none_when_alr
     (lead,) = _check([margin_only], STRAIGHT)[1]
     assert lead.reason == "swept" and lead.gap == 0.0
     assert _check([overlapping], STRAIGHT)[1] == []
+
+
+# ---------------------------------------------------- crossing colliders at the ego's side (issue 6)
+
+def _leader_ids(actor: Actor, *, clear: bool) -> list[object]:
+    from argus_kernel.leaders import find_leaders
+    ego = EgoState(0.0, 0.0, 0.0, 1.0)
+    path = np.array([[float(x), 0.0] for x in range(0, 30)])
+    return [lead.id for lead in find_leaders(ego, path, (actor,), (actor.id,), (), (), None, stop_region_size=3.0,
+                                             clear_side_colliders=clear)]
+
+
+def test_a_crossing_collider_at_the_ego_side_is_not_a_leader_with_clear_side_colliders() -> None:
+    """A car crossing from the left whose band along the path starts behind the ego's front bumper
+    (here it will hit the ego's rear half): braking holds the ego in its path, so with the option it is
+    not a leader; the paper's rule (SPEC §4) keeps it."""
+    side = Actor("crosser", ActorKind.VEHICLE, -1.0, 6.0, -np.pi / 2, 9.0, 4.6, 1.9)
+    assert _leader_ids(side, clear=False) == ["crosser"]
+    assert _leader_ids(side, clear=True) == []
+
+
+def test_clear_side_colliders_keeps_crossers_ahead_and_same_direction_colliders() -> None:
+    ahead = Actor("crosser", ActorKind.VEHICLE, 8.0, 6.0, -np.pi / 2, 9.0, 4.6, 1.9)  # near edge 7.05 > 2.45
+    cut_in = Actor("cutter", ActorKind.VEHICLE, 1.0, 3.0, -0.3, 9.0, 4.6, 1.9)  # beside, same direction
+    walker = Actor("ped", ActorKind.PEDESTRIAN, 0.0, 3.0, -np.pi / 2, 1.5, 0.5, 0.5)  # not a vehicle
+    for actor in (ahead, cut_in, walker):
+        assert _leader_ids(actor, clear=True) == [actor.id]
+
+
+# ------------------------------------------------------- inflations capped at the ego's clearance
+
+def test_clearances_to_boxes_and_boundary_segments() -> None:
+    from argus_kernel.rerouting import clearances
+    box = np.array([[10.0, 0.0, 0.0, 4.0, 2.0]])  # x in [8, 12], y in [-1, 1]
+    bnd = [np.array([[-10.0, -3.0], [30.0, -3.0]])]
+    assert clearances((5.0, 0.0), box, bnd) == pytest.approx((3.0, 3.0))
+    assert clearances((14.0, 4.0), box, []) == (pytest.approx(np.hypot(2.0, 3.0)), np.inf)
+    assert clearances((0.0, 0.0), np.zeros((0, 5)), []) == (np.inf, np.inf)
+
+
+def test_reroute_clearance_cap_avoids_the_sideways_escape_of_an_ego_inside_the_inflation() -> None:
+    """The ego drives 1.1 m from the road edge (its box 0.05 m from it) and the grid inflates the edge by
+    1.2 m: its own cell is inside the inflation. Merging left (issue 6, `merge_lane_end`), A* leaves that
+    cell with a sharp sideways step whose swinging corners meet the edge; straight on, the path is blocked
+    at once and the ego stops in its lane. With the cap both follow the reference."""
+    ego = EgoState(0.0, 1.1, 0.0, 9.0)
+    edges = (np.array([[-50.0, 0.0], [90.0, 0.0]]), np.array([[-50.0, 7.0], [90.0, 7.0]]))
+    scene = Scene((), (), edges, 10.0)
+    cfg = KernelConfig().replace(grid_cell=0.5)
+    capped_cfg = cfg.replace(reroute_clearance_cap=True)
+    head = lambda rr: rr.waypoints[rr.waypoints[:, 0] < 1.5]  # noqa: E731
+    merge, straight = NavPoint(30.0, 5.25, 0.0), NavPoint(30.0, 1.1, 0.0)
+    plain = reroute(ego, merge, scene, cfg, inflation=1.3, boundary_inflation=1.2)
+    capped = reroute(ego, merge, scene, capped_cfg, inflation=1.3, boundary_inflation=1.2)
+    assert plain.detours == 1 and float(np.ptp(head(plain)[:, 1])) > 0.5  # the escape step
+    assert capped.detours == 0 and not capped.blocked and float(np.ptp(head(capped)[:, 1])) < 0.1
+    assert reroute(ego, straight, scene, cfg, inflation=1.3, boundary_inflation=1.2).blocked
+    assert not reroute(ego, straight, scene, capped_cfg, inflation=1.3, boundary_inflation=1.2).blocked
