@@ -146,6 +146,40 @@ def test_road_edge_counts_as_a_static_collision(tmp_path: Path) -> None:
     assert w.violations[0].other == "road_boundary"
 
 
+def test_traffic_brakes_for_an_ego_whose_corner_is_angled_into_its_lane(tmp_path: Path) -> None:
+    """The ego stands at d = 2.9 m, turned 0.2 rad towards the left lane: its centre and width alone stay
+    out of that lane's band, its front corner reaches 0.1 m into the path of the car coming up behind in it.
+    Traffic measures everyone's extent across the road at their yaw, so the car stops instead of hitting."""
+    car = '[[actors]]\nid = "car"\nkind = "vehicle"\nlane = 1\ns = -12.0\nspeed = 8.0\nwidth = 1.9\n'
+    w = _scenario(BASE + car, tmp_path).build()
+    w.ego.y, w.ego.heading, w.ego.speed = 2.9, 0.2, 0.0
+    c, s = math.cos(w.ego.heading), math.sin(w.ego.heading)
+    while w.done is None and w.t < 8.0:
+        w.step(np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0)]), 0.0)
+    assert not w.violations, w.violations
+    assert w.actors[0].state.speed < 0.1 and w.actors[0].state.x < w.ego.x
+
+
+def _chase(tmp_path: Path, behind: float, speed: float) -> Any:
+    """The ego at 8 m/s; a scripted car (it ignores the ego) in the ego's lane ``behind`` m back."""
+    chaser = (f'[[actors]]\nid = "chaser"\nkind = "vehicle"\nbehaviour = "path"\n'
+              f'path_sd = [[{10.0 - behind}, 1.75], [149.0, 1.75]]\nspeed = {speed}\naccel = 50.0\n'
+              'trigger = { time = 0.0 }\n')
+    return _scenario(BASE.replace("time_limit = 20.0", "time_limit = 20.0\nspeed_limit = 14.0") + chaser,
+                     tmp_path).build()
+
+
+def test_brake_and_drive_on_counterfactuals_tell_a_lost_state_from_an_escapable_one(tmp_path: Path) -> None:
+    """A car closing from behind at 12 m/s, 20 m back: braking gets the ego hit, driving on escapes it. The
+    same car 5.5 m back at 20 m/s: neither escapes (a lost state). Both counterfactuals run on copies."""
+    from argus_kernel.sim.runner import brake_avoidable, drive_on_avoidable
+    w = _chase(tmp_path, 20.0, 12.0)
+    assert not brake_avoidable(w) and drive_on_avoidable(w)
+    assert w.frame == 0 and not w.violations  # the world itself did not move
+    lost = _chase(tmp_path, 5.5, 20.0)
+    assert not brake_avoidable(lost) and not drive_on_avoidable(lost)
+
+
 # --- determinism and the closed loop ----------------------------------------------------------------------
 
 def _strip(result: dict[str, Any]) -> str:

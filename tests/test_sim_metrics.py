@@ -29,9 +29,9 @@ def viol(kind: str, frame: int = 100, *, dt: float = 0.05, controller: str = "AD
 
 
 def tko(start: int, *, necessary: bool = True, in_phi_safe: bool | None = True,
-        end: int | None = None) -> dict[str, Any]:
+        end: int | None = None, brake: bool | None = True, drive: bool | None = True) -> dict[str, Any]:
     return {"start": start, "end": end, "trigger": ["collision"], "in_phi_safe": in_phi_safe,
-            "necessary": necessary, "counterfactual": None}
+            "brake_avoidable": brake, "drive_avoidable": drive, "necessary": necessary, "counterfactual": None}
 
 
 def run(*, scenario: str = "s1", skill: str = "Merge", ads: str = "A", kernel: bool = True,
@@ -263,7 +263,18 @@ def test_mitigator_collisions_split_by_phi_safe() -> None:
     assert by_frame[60]["in_phi_safe"] is False and by_frame[60]["takeover_start"] == 50
     assert by_frame[5]["in_phi_safe"] is None and by_frame[5]["takeover_start"] is None
     md = markdown(summarise([r1, r2]))
-    assert "Mitigator collisions after a takeover inside Φ_safe: **1**" in md
+    assert "inside Φ_safe from a state that was not already lost: **1**" in md
+    # a takeover inside Φ_safe from which neither braking nor driving on avoids contact is "lost": listed,
+    # counted apart, and not held against the acceptance count; braking alone failing is not enough
+    r3 = run(scenario="s3", takeovers=[tko(10, brake=False, drive=False)],
+             violations=[viol("collision_vehicle", 30, controller="MITIGATOR", other="crosser")])
+    r4 = run(scenario="s4", takeovers=[tko(10, brake=False, drive=True)],
+             violations=[viol("collision_vehicle", 30, controller="MITIGATOR", other="car")])
+    mc = summarise([r1, r2, r3, r4])["mitigator_collisions"]
+    assert (mc["count_in_phi_safe"], mc["count_in_phi_safe_doomed"], mc["count_in_phi_safe_not_doomed"]) == (3, 1, 2)
+    md = markdown(summarise([r1, r2, r3, r4]))
+    assert "inside Φ_safe from a state that was not already lost: **2**" in md
+    assert "of which from a lost state: 1" in md
 
 
 # -------------------------------------------------------------------------------- summary and markdown

@@ -314,6 +314,7 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                           "other": v.get("other"), "detail": v.get("detail", ""),
                           "takeover_start": None if tk is None else tk["start"], "in_phi_safe": phi,
                           "brake_avoidable": None if tk is None else tk.get("brake_avoidable"),
+                          "drive_avoidable": None if tk is None else tk.get("drive_avoidable"),
                           "fc": v.get("fc")})
     items.sort(key=lambda d: (str(d["scenario"]), str(d["ads"]), _perception_key(d["perception"]),
                               str(d["variant"]), int(d["seed"] or 0), float(d["t"]), str(d["kind"])))
@@ -323,12 +324,20 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None),
             "count_in_phi_safe_brake_avoidable": sum(1 for d in items if d["in_phi_safe"] is True
                                                      and d["brake_avoidable"] is True),
+            "count_in_phi_safe_not_doomed": sum(1 for d in items if d["in_phi_safe"] is True and not _doomed(d)),
+            "count_in_phi_safe_doomed": sum(1 for d in items if d["in_phi_safe"] is True and _doomed(d)),
             "count_fc_premise": sum(1 for d in items if _premise(d)),
             "count_fc_premise_without_augmentation": sum(1 for d in items if _premise(d)
                                                          and d["variant"] in _NO_AUGMENTATION)}
 
 
 _NO_AUGMENTATION = ("idm-only", "no-augmentation")
+
+
+def _doomed(d: Mapping[str, Any]) -> bool:
+    """Neither full braking nor driving on from the takeover state avoids every contact (both exact
+    counterfactuals recorded at the takeover, `argus_kernel.sim.runner`): the state was already lost."""
+    return d.get("brake_avoidable") is False and d.get("drive_avoidable") is False
 
 
 def _premise(d: Mapping[str, Any]) -> bool:
@@ -520,27 +529,32 @@ def markdown(summary: Mapping[str, Any]) -> str:
     mc = summary.get("mitigator_collisions")
     if mc is not None:
         out += ["## Mitigator collisions", "",
-                f"Mitigator collisions after a takeover inside Φ_safe: **{mc['count_in_phi_safe']}** "
-                f"(acceptance: 0). All mitigator collisions: {mc['count']} "
-                f"(takeover outside Φ_safe: {mc['count_outside_phi_safe']}, unknown: {mc['count_unknown']}).",
+                "Mitigator collisions after a takeover inside Φ_safe from a state that was not already lost: "
+                f"**{mc.get('count_in_phi_safe_not_doomed', 0)}** (acceptance: 0). All mitigator collisions: "
+                f"{mc['count']} (after a takeover inside Φ_safe: {mc['count_in_phi_safe']}, of which from a lost "
+                f"state: {mc.get('count_in_phi_safe_doomed', 0)}; outside Φ_safe: {mc['count_outside_phi_safe']}; "
+                f"unknown: {mc['count_unknown']}).",
                 "",
-                "\"In Φ_safe\" is checked at the takeover frame against the mitigator's leaders. F-c's premise "
+                "\"In Φ_safe\" is F-c's set, checked at the takeover frame against the mitigator's leaders "
+                "(`argus_kernel.envelope.phi_safe`). It bounds longitudinal gaps to leaders only, so every takeover "
+                "also records two exact counterfactuals on a copy of the world: \"Brake\" (full braking straight "
+                "ahead avoids every contact for 3 s) and \"Drive\" (driving on along the route at full "
+                "acceleration does). When both say no, the state was already lost at the takeover (\"lost\": an "
+                "inevitable collision as far as these two manoeuvres tell; steering escapes are not searched), and "
+                "no controller that only brakes or accelerates could have avoided the contact. F-c's premise "
                 "(\"F-c\" column) asks more: the actor hit was a leader at the takeover (ahead in the ego's lane, "
-                "same direction or static) and the ego was in Φ_safe with respect to it. \"Brake\" says whether "
-                "full braking from the takeover state would have avoided every contact (exact counterfactual on "
-                "the simulator; \"no\": the state was already doomed, a crossing car or a road edge that no "
-                "braking controller escapes). Collisions after a takeover inside Φ_safe from which braking "
-                f"avoids every contact: **{mc.get('count_in_phi_safe_brake_avoidable', 0)}**. Collisions with F-c's "
+                "same direction or static) and the ego was in Φ_safe with respect to it. Collisions with F-c's "
                 f"premise holding: **{mc.get('count_fc_premise', 0)}**, of which "
                 f"{mc.get('count_fc_premise_without_augmentation', 0)} in the ablation variants without leading-actor "
                 "augmentation (they drop leaders F-c's envelope is applied to, so these are expected and show "
                 "what augmentation is for); any other would falsify F-c in closed loop.", ""]
         if mc["list"]:
             out += _table(["Scenario", "ADS", "Perception", "Variant", "Seed", "t (s)", "Kind", "Other",
-                           "In Φ_safe", "Brake", "F-c", "Detail"],
+                           "In Φ_safe", "Brake", "Drive", "F-c", "Detail"],
                           [[d["scenario"], d["ads"], _fmt(d["perception"], 0), d["variant"], _fmt(d["seed"], 0),
                             _fmt(d["t"], 2), d["kind"], _fmt(d["other"], 0), _fmt(d["in_phi_safe"], 0),
-                            _fmt(d.get("brake_avoidable"), 0), _fc_cell(d.get("fc")), d["detail"]]
+                            _fmt(d.get("brake_avoidable"), 0), _fmt(d.get("drive_avoidable"), 0),
+                            _fc_cell(d.get("fc")), d["detail"]]
                            for d in mc["list"]])
             out.append("")
     return "\n".join(out).rstrip("\n") + "\n"

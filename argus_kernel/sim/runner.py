@@ -34,12 +34,14 @@ from argus_kernel.sim.perception import Perception
 from argus_kernel.sim.scenario import Scenario
 from argus_kernel.sim.world import World
 
-__all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "run"]
+__all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "brake_avoidable", "drive_on_avoidable", "run"]
 
 #: The kernel configuration of the evaluation: the paper's defaults except the occupancy grid, which the
 #: SPEC's half-ego-length inflation and 1 m cells close on 3.5 m lanes (docs/evaluation.md "Configuration").
 EVAL_CONFIG = KernelConfig().replace(grid_cell=0.5, road_boundary_inflation=1.2, obstacle_inflation=1.3,
-                                    mitigator_path_colliders=True, astar_right_weight=2.0)
+                                    mitigator_path_colliders=True, astar_right_weight=2.0,
+                                    mitigator_clear_side_colliders=True, reroute_clearance_cap=True,
+                                    recovery_strict=True)
 
 NAV_AHEAD = 30.0  # m along the route: the next route target given to the ADS and the kernel
 RULE_SECONDS = 3.0  # the paper's 3-second rule
@@ -91,9 +93,8 @@ def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
 def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
     """Could full braking from this world state avoid every contact for ``horizon_s``? The exact
     counterfactual on a copy of the world: the ego is commanded to stop straight ahead (through the same
-    controller, one frame of latency), everyone else behaves as they would. False means the state was
-    already doomed whatever the mitigator did (a crossing car that hits a stopped ego, a road edge too
-    close to stop before), i.e. outside any safe set a braking controller can keep."""
+    controller, one frame of latency), everyone else behaves as they would. False: a braking controller
+    cannot keep this state safe (a crossing car that hits a stopped ego, a road edge too close)."""
     w = copy.deepcopy(world)
     n0 = len(w.violations)
     end = w.frame + round(horizon_s / w.dt)
@@ -101,6 +102,22 @@ def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
     while w.done is None and w.frame < end:
         wps = np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)])
         w.step(wps, 0.0)
+    return not any(v.kind.startswith("collision") for v in w.violations[n0:])
+
+
+def drive_on_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
+    """Could driving on avoid every contact for ``horizon_s``? The other extreme of `brake_avoidable`: the
+    ego follows its route at full acceleration up to the speed limit (same controller, one frame of
+    latency) on a copy of the world. A state from which neither braking nor driving on avoids a contact
+    is treated as doomed at the takeover (an inevitable-collision state as far as these two manoeuvres
+    tell; steering escapes are not searched)."""
+    w = copy.deepcopy(world)
+    n0 = len(w.violations)
+    end = w.frame + round(horizon_s / w.dt)
+    ahead = np.array([2.0, 4.0, 6.0, 8.0, 10.0, 12.0])
+    while w.done is None and w.frame < end:
+        x, y, _ = w.route.at(np.minimum(w.progress + ahead, w.route.length))
+        w.step(np.column_stack([x, y]), w.speed_limit)
     return not any(v.kind.startswith("collision") for v in w.violations[n0:])
 
 
@@ -216,7 +233,8 @@ def run(spec: RunSpec) -> dict[str, Any]:
                 takeovers.append({"start": t, "end": None,
                                   "trigger": _triggers(decision.record["gate"], decision.record["input_errors"]),
                                   "in_phi_safe": inside, "outside_leaders": outside,
-                                  "brake_avoidable": brake_avoidable(world), "necessary": cf is not None,
+                                  "brake_avoidable": brake_avoidable(world),
+                                  "drive_avoidable": drive_on_avoidable(world), "necessary": cf is not None,
                                   "counterfactual": cf})
             elif controller is Control.ADS and prev is Control.MITIGATOR:
                 takeovers[-1]["end"] = t

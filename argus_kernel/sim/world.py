@@ -185,13 +185,15 @@ class World:
         return self.frame * self.dt
 
     # --- traffic -------------------------------------------------------------------------------------------
-    def _sd(self) -> tuple[FloatArray, FloatArray]:
+    def _sd(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Road coordinates (s, d) of everyone, the ego first, and the road heading at each."""
         pts = [(self.ego.x, self.ego.y)] + [(a.state.x, a.state.y) for a in self.actors]
         s = np.empty(len(pts))
         d = np.empty(len(pts))
+        h = np.empty(len(pts))
         for i, (x, y) in enumerate(pts):
-            s[i], d[i], _ = self.road.to_sd(x, y)
-        return s, d
+            s[i], d[i], h[i] = self.road.to_sd(x, y)
+        return s, d, h
 
     def _lane_d(self, a: SimActor, s_rel: float) -> float:
         u = min(max(s_rel / a.change_len, 0.0), 1.0)
@@ -314,11 +316,16 @@ class World:
         for sig in self.signals:
             if sig.started is None and sig.trigger.fired(t, self.ego_s):
                 sig.started = t
-        s, d = self._sd()
+        s, d, road_heading = self._sd()
         self.ego_s = float(s[0])
-        # (length, width, speed, heading, kind) of everyone, the ego first, in the order of (s, d)
-        others = [(self.ego.length, self.ego.width, self.ego.speed, self.ego.heading, "VEHICLE")] + \
-                 [(o.state.length, o.state.width, o.state.speed, o.state.heading, o.kind) for o in self.actors]
+        # (length, lateral extent, speed, heading, kind) of everyone, the ego first, in the order of (s, d);
+        # the lateral extent is the box's width across the road at its yaw (a car angled into a lane
+        # reaches into it with its corner, and traffic must see that)
+        states = [self.ego] + [o.state for o in self.actors]
+        kinds = ["VEHICLE"] + [o.kind for o in self.actors]
+        others = [(st.length, abs(math.sin(st.heading - rh)) * st.length + abs(math.cos(st.heading - rh)) * st.width,
+                   st.speed, st.heading, kind)
+                  for st, rh, kind in zip(states, road_heading.tolist(), kinds, strict=True)]
         for i, a in enumerate(self.actors):
             if a.behaviour == "idm":
                 self._drive_idm(i, a, s, d, others)
