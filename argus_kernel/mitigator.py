@@ -182,9 +182,8 @@ class HazardMitigator:
         cfg = self.config
         ego = frame.ego
         rr = reroute(ego, frame.nav_point, frame.scene, cfg, inflation=cfg.obstacle_inflation,
-                     boundary_inflation=cfg.road_boundary_inflation)
-        if not cfg.mitigator_rerouting:  # RQ4 ablation: follow the Bézier reference, no A*, no blockage
-            rr = Reroute(rr.reference, False, None, rr.reference, rr.grid)
+                     boundary_inflation=cfg.road_boundary_inflation,
+                     search=cfg.mitigator_rerouting)  # False: RQ4 ablation, the Bézier reference, no A*
         speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
         v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
         leaders = self._leaders(frame, rr, monitor, monitor.colliders)

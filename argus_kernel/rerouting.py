@@ -942,19 +942,19 @@ _CLEARANCE_CELLS: Final = 1.5
 
 def reroute(ego: EgoState, nav_point: NavPoint, scene: Scene, config: KernelConfig | None = None, *,
             spacing: float = 0.5, inflation: float | None = None,
-            boundary_inflation: float | None = None) -> Reroute:
+            boundary_inflation: float | None = None, search: bool = True) -> Reroute:
     """Algorithm 1 (Waypoint Rerouting) at one frame, on a scene: the static obstacles are the scene's
     STATIC actors (`static_obstacles`) and the road boundaries are ``scene.road_boundaries``. See
     `reroute_boxes` for the parameters."""
     return reroute_boxes((ego.x, ego.y), ego.heading, ego.length, (nav_point.x, nav_point.y, nav_point.heading),
                          static_obstacles(scene), scene.road_boundaries, config, spacing=spacing,
-                         inflation=inflation, boundary_inflation=boundary_inflation)
+                         inflation=inflation, boundary_inflation=boundary_inflation, search=search)
 
 
 def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, nav: Sequence[float],
                   obstacles: npt.ArrayLike, boundaries: Sequence[npt.ArrayLike],
                   config: KernelConfig | None = None, *, spacing: float = 0.5, inflation: float | None = None,
-                  boundary_inflation: float | None = None) -> Reroute:
+                  boundary_inflation: float | None = None, search: bool = True) -> Reroute:
     """Algorithm 1 (Waypoint Rerouting; SPEC §4) from the ego ``position``/``heading``/``ego_length``, the nav
     point ``nav`` = (x, y, heading), static obstacle boxes (N, 5) and road-boundary polylines (K, 2).
 
@@ -976,6 +976,9 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
       (`_shortcut`: candidates are the reference waypoints every `_SHORTCUT_STRIDE` m and the corners of
       the A* path), resampled to ``spacing`` and smoothed with the re-check (`smooth`). Without a detour
       the waypoints are the dense reference itself.
+
+    ``search=False`` stops after line 8: the dense reference as the waypoints and the grid, no A* and no
+    blockage (the RQ4 ablation "w/o rerouting", `KernelConfig.mitigator_rerouting`).
 
     ``config`` defaults to ``KernelConfig()`` (grid_cell, perception_range, astar_deviation_weight,
     astar_heading_weight). Raises ``ValueError`` for non-finite inputs or a non-positive ego length.
@@ -1000,6 +1003,8 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
     # Lines 3–8: occupancy map generation.
     grid = occupancy_grid((px, py), boxes, boundaries, inflation=r_obs, boundary_inflation=r_bnd,
                           cell=cfg.grid_cell, half_range=cfg.perception_range)
+    if not search:
+        return Reroute(dense.copy(), False, None, dense, grid)
     ny, nx = grid.blocked.shape
     ego_cell = (math.floor((px - grid.origin[0]) / grid.cell), math.floor((py - grid.origin[1]) / grid.cell))
     K = dense.shape[0]

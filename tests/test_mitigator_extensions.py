@@ -166,3 +166,17 @@ def test_reroute_clearance_cap_avoids_the_sideways_escape_of_an_ego_inside_the_i
     assert capped.detours == 0 and not capped.blocked and float(np.ptp(head(capped)[:, 1])) < 0.1
     assert reroute(ego, straight, scene, cfg, inflation=1.3, boundary_inflation=1.2).blocked
     assert not reroute(ego, straight, scene, capped_cfg, inflation=1.3, boundary_inflation=1.2).blocked
+
+
+def test_reroute_without_search_is_the_reference_and_runs_no_astar() -> None:
+    """The RQ4 ablation "w/o rerouting" (`mitigator_rerouting=False`) stops Algorithm 1 after the grid: the
+    waypoints are the dense Bézier reference even through an obstacle, with no A* expansion."""
+    ego = EgoState(0.0, 0.0, 0.0, 5.0)
+    scene = Scene((Actor("box", ActorKind.STATIC, 15.0, 0.0, 0.0, 0.0, 2.0, 2.0),), (), (), 13.9)
+    nav = NavPoint(35.0, 0.0, 0.0)
+    full = reroute(ego, nav, scene, CFG, inflation=1.3)
+    bare = reroute(ego, nav, scene, CFG, inflation=1.3, search=False)
+    assert full.detours == 1 and full.expansions > 0
+    assert bare.detours == 0 and bare.expansions == 0 and not bare.blocked
+    np.testing.assert_array_equal(bare.waypoints, bare.reference)
+    np.testing.assert_array_equal(bare.grid.blocked, full.grid.blocked)
