@@ -203,6 +203,14 @@ class KernelConfig:
         source="SPEC §7 (Argus v1.0 release: 1.01 s); None = paper (only C^t ≤ C^{t−1} counts)",
         doc="If set, a collision predicted within this time of frame t also sets the collision flag.",
     )
+    yellow_stop_decel: float | None = _param(
+        None, unit="m/s²", rng=FieldRange("float", 0.0, 20.0, low_open=True, optional=True),
+        source="argus_kernel choice beyond the paper (SPEC §3: a light's region is active while RED); issue 6",
+        doc="If set, a YELLOW light's region is active too while the ego can still stop before its line "
+        "braking at this deceleration (v² / 2b ≤ the distance from the ego's front to the line), as traffic "
+        "law asks; None: only RED is active (SPEC §3). Without it a light that turns red inside the "
+        "ego's stopping distance cannot be obeyed by any controller.",
+    )
     stop_region_size: float = _param(
         3.0, unit="m", rng=FieldRange("float", 0.0, 20.0, low_open=True),
         source=f"{_PAPER_HM} (3 × 3 m influence region); SPEC §3",

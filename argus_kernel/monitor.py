@@ -234,7 +234,9 @@ class HazardMonitor:
                     self._obeyed.add(sig.id)
                 is_active = sig.id not in self._obeyed
             else:
-                is_active = sig.state == SignalState.RED
+                is_active = sig.state == SignalState.RED or (
+                    sig.state == SignalState.YELLOW and _can_stop_before(frame, sig.x, sig.y, sig.heading,
+                                                                         cfg.yellow_stop_decel))
             if not is_active:
                 continue
             active.append(sig.id)
@@ -248,6 +250,16 @@ class HazardMonitor:
         flags = HazardFlags(collision=bool(collision), signal=bool(violated), stall=bool(stall))
         return MonitorResult(t, flags, c_t, prev_c, colliders, collider_frames, ego, actors, ids, kinds,
                              overlap, controls, tuple(active), tuple(violated), in_region, tuple(notes))
+
+
+def _can_stop_before(frame: Frame, x: float, y: float, heading: float, decel: float | None) -> bool:
+    """`KernelConfig.yellow_stop_decel`: can the ego still stop before the stop line at (x, y) (travel
+    direction ``heading``) braking at ``decel``? False when the option is off (None)."""
+    if decel is None:
+        return False
+    ego = frame.ego
+    ahead = (x - ego.x) * math.cos(heading) + (y - ego.y) * math.sin(heading) - 0.5 * ego.length
+    return ahead >= 0.0 and ego.speed * ego.speed <= 2.0 * decel * ahead
 
 
 def recovery_flags(frame: Frame, result: MonitorResult, config: KernelConfig) -> HazardFlags:

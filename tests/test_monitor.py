@@ -171,3 +171,19 @@ def test_monitor_imports_only_numpy_at_run_time() -> None:
             "bad = [m for m in ('z3', 'casadi', 'hypothesis', 'shapely', 'scipy') if m in sys.modules]\n"
             "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_yellow_light_is_active_only_with_yellow_stop_decel_and_while_the_ego_can_stop() -> None:
+    """`KernelConfig.yellow_stop_decel` (beyond SPEC §3, off by default): a YELLOW light's region is
+    active while v² / 2b ≤ the distance from the ego's front to the line. The line is at x = 20."""
+    yellow = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.YELLOW)
+    opt = KernelConfig().replace(yellow_stop_decel=4.0)
+    far = EgoState(0.0, 0.0, 0.0, 10.0)  # front 17.55 m before the line, needs 12.5 m
+    near = EgoState(8.0, 0.0, 0.0, 10.0)  # front 9.55 m before it: too late to stop, keep going
+    assert not HazardMonitor().evaluate(frame(0, far, signals=(yellow,))).flags.signal  # SPEC: RED only
+    r = HazardMonitor(opt).evaluate(frame(0, far, signals=(yellow,)))
+    assert r.flags.signal and r.active_signals == (1,)
+    r = HazardMonitor(opt).evaluate(frame(0, near, signals=(yellow,)))
+    assert not r.flags.signal and r.active_signals == ()
+    green = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.GREEN)
+    assert not HazardMonitor(opt).evaluate(frame(0, far, signals=(green,))).flags.signal

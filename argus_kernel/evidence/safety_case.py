@@ -52,10 +52,15 @@ LIMITATIONS: tuple[str, ...] = (
     "with the restart gap of F-c.no-stall.",
     "No road-departure hazard: the monitor does not flag a trajectory leaving the road; the closed loop shows "
     "road-edge collisions of a noisy planner that no claim covers.",
-    "Lateral and crossing conflicts (a car crossing with priority, a side contact after a hand-back) are "
-    "outside F-c; the closed-loop evaluation lists such mitigator collisions with their causes.",
-    "The return to the ADS after R clean frames does not check that the ADS trajectory keeps clear of static "
-    "obstacles beside the ego.",
+    "Lateral and crossing conflicts (a car crossing with priority, a pedestrian stepping in from the side) are "
+    "outside F-c. The closed-loop evaluation lists every mitigator collision with its cause and with two exact "
+    "counterfactuals from the takeover state (full braking, driving on); a state neither escapes is reported "
+    "as lost at the takeover, and steering escapes are not searched.",
+    "In the paper preset the return to the ADS after R clean frames uses the paper's C^t ≤ C^{t−1} rule, "
+    "which does not flag a collision the ADS trajectory keeps predicting at a constant time ahead, and no "
+    "check that the ADS path is clear of static obstacles; KernelConfig.recovery_strict adds both (the "
+    "closed-loop evaluation uses it). Neither checks moving traffic beside the ego beyond the monitor's "
+    "prediction.",
     "Perception errors beyond the perturbed BEV model of the evaluation (occlusion, ghost objects, "
     "localisation error) are not evaluated.",
     "The closed-loop evidence comes from the project's own small simulator, not CARLA.",
