@@ -275,6 +275,17 @@ def test_mitigator_collisions_split_by_phi_safe() -> None:
     md = markdown(summarise([r1, r2, r3, r4]))
     assert "inside Φ_safe from a state that was not already lost: **2**" in md
     assert "of which from a lost state: 1" in md
+    # the RQ4 ablation variants remove parts of the mitigator on purpose: counted apart
+    r5 = run(scenario="s5", variant="no-augmentation", takeovers=[tko(10)],
+             violations=[viol("collision_vehicle", 30, controller="MITIGATOR", other="lead")])
+    mc = summarise([r1, r2, r3, r4, r5])["mitigator_collisions"]
+    assert (mc["count_in_phi_safe_not_doomed"], mc["count_in_phi_safe_not_doomed_ablated"]) == (2, 1)
+
+
+def test_ablated_variants_are_the_simulate_ablations() -> None:
+    from argus_kernel.sim.metrics import ABLATED_VARIANTS
+    from argus_kernel.sim.simulate import ABLATIONS
+    assert set(ABLATED_VARIANTS) == set(ABLATIONS)
 
 
 # -------------------------------------------------------------------------------- summary and markdown

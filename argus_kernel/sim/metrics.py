@@ -324,7 +324,10 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "count_unknown": sum(1 for d in items if d["in_phi_safe"] is None),
             "count_in_phi_safe_brake_avoidable": sum(1 for d in items if d["in_phi_safe"] is True
                                                      and d["brake_avoidable"] is True),
-            "count_in_phi_safe_not_doomed": sum(1 for d in items if d["in_phi_safe"] is True and not _doomed(d)),
+            "count_in_phi_safe_not_doomed": sum(1 for d in items if d["in_phi_safe"] is True and not _doomed(d)
+                                                and d["variant"] not in ABLATED_VARIANTS),
+            "count_in_phi_safe_not_doomed_ablated": sum(1 for d in items if d["in_phi_safe"] is True
+                                                        and not _doomed(d) and d["variant"] in ABLATED_VARIANTS),
             "count_in_phi_safe_doomed": sum(1 for d in items if d["in_phi_safe"] is True and _doomed(d)),
             "count_fc_premise": sum(1 for d in items if _premise(d)),
             "count_fc_premise_without_augmentation": sum(1 for d in items if _premise(d)
@@ -332,6 +335,9 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 
 _NO_AUGMENTATION = ("idm-only", "no-augmentation")
+#: The RQ4 variants that remove parts of the mitigator on purpose (`argus_kernel.sim.simulate.ABLATIONS`):
+#: the acceptance count of mitigator collisions is about the kernel as shipped, these are counted apart.
+ABLATED_VARIANTS = ("idm-only", "no-rerouting", "no-augmentation")
 
 
 def _doomed(d: Mapping[str, Any]) -> bool:
@@ -530,7 +536,10 @@ def markdown(summary: Mapping[str, Any]) -> str:
     if mc is not None:
         out += ["## Mitigator collisions", "",
                 "Mitigator collisions after a takeover inside Φ_safe from a state that was not already lost: "
-                f"**{mc.get('count_in_phi_safe_not_doomed', 0)}** (acceptance: 0). All mitigator collisions: "
+                f"**{mc.get('count_in_phi_safe_not_doomed', 0)}** (acceptance: 0"
+                + (f"; the RQ4 ablation variants, which remove parts of the mitigator on purpose, add "
+                   f"{mc.get('count_in_phi_safe_not_doomed_ablated', 0)}" if summary.get("ablation") else "")
+                + "). All mitigator collisions: "
                 f"{mc['count']} (after a takeover inside Φ_safe: {mc['count_in_phi_safe']}, of which from a lost "
                 f"state: {mc.get('count_in_phi_safe_doomed', 0)}; outside Φ_safe: {mc['count_outside_phi_safe']}; "
                 f"unknown: {mc['count_unknown']}).",
