@@ -93,6 +93,18 @@ def test_controller_tracks_the_speed_command_after_one_frame_of_latency() -> Non
     assert st.speed == pytest.approx(9.8 - 8.0 * 0.05)
 
 
+def test_batched_projection_equals_the_scalar_one_bit_for_bit() -> None:
+    """`Polyline.project_many` (the traffic's per-frame road coordinates) must give exactly `project`'s
+    values, including beyond the ends, so that runs stay bit-identical."""
+    road = LIB["overtake_broken_truck_curve"].build().road.reference
+    rng = np.random.default_rng(0)
+    lo, hi = road.points.min(axis=0) - 30.0, road.points.max(axis=0) + 30.0
+    xs, ys = rng.uniform(lo[0], hi[0], 500), rng.uniform(lo[1], hi[1], 500)
+    s, d, h = road.project_many(xs, ys)
+    for k in range(500):
+        assert road.project(float(xs[k]), float(ys[k])) == (s[k], d[k], h[k])
+
+
 def test_polyline_projection_is_signed_left_positive() -> None:
     pl = Polyline([[0.0, 0.0], [10.0, 0.0]])
     assert pl.project(5.0, 2.0)[:2] == pytest.approx((5.0, 2.0))

@@ -61,17 +61,27 @@ class Perception:
         self.rng = np.random.default_rng(seed)
         self._tracks: dict[str, _Track] = {}
         self._chunks: list[FloatArray] | None = None
+        self._chunk_points: FloatArray = np.zeros((0, 2))
+        self._chunk_starts: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
 
     def _boundaries(self, world: World) -> tuple[FloatArray, ...]:
+        """The road-boundary pieces (11 points, overlapping by one) with a point within sensor range. The
+        per-piece minimum distance is one `np.minimum.reduceat` over all points (same values as per piece)."""
         if self._chunks is None:
             chunks = []
             for b in world.boundaries:
                 for i in range(0, len(b) - 1, 10):
                     chunks.append(np.ascontiguousarray(b[i:i + 11]))
             self._chunks = [c for c in chunks if len(c) >= 2]
+            if self._chunks:
+                self._chunk_points = np.concatenate(self._chunks)
+                self._chunk_starts = np.cumsum([0] + [len(c) for c in self._chunks[:-1]]).astype(np.intp)
+        if not self._chunks:
+            return ()
         ex, ey = world.ego.x, world.ego.y
-        return tuple(c for c in self._chunks
-                     if float(np.min(np.hypot(c[:, 0] - ex, c[:, 1] - ey))) < SENSOR_RANGE)
+        pts = self._chunk_points
+        near = np.minimum.reduceat(np.hypot(pts[:, 0] - ex, pts[:, 1] - ey), self._chunk_starts) < SENSOR_RANGE
+        return tuple(c for c, keep in zip(self._chunks, near.tolist(), strict=True) if keep)
 
     def observe(self, world: World) -> Scene:
         ego = world.ego

@@ -44,6 +44,25 @@ class Polyline:
         self._head = np.arctan2(seg[:, 1], seg[:, 0])
         self.length = float(self.s[-1])
 
+    def project_many(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """`project` for many points at once (the same operations per point, so the same values)."""
+        a = self.points[:-1]
+        q = np.stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)], axis=1)
+        rel = q[:, None, :] - a[None, :, :]
+        u = np.einsum("kij,ij->ki", rel, self._seg) / (self._len * self._len)
+        uc = np.clip(u, 0.0, 1.0)
+        nearest = a[None, :, :] + uc[:, :, None] * self._seg[None, :, :]
+        dist2 = np.sum((q[:, None, :] - nearest) ** 2, axis=2)
+        j = np.argmin(dist2, axis=1)
+        rows = np.arange(len(j))
+        uj = u[rows, j]
+        outside = ((j > 0) & (uj < 0.0)) | ((j < u.shape[1] - 1) & (uj > 1.0))
+        uj = np.where(outside, uc[rows, j], uj)
+        s = self.s[j] + uj * self._len[j]
+        sx, sy = self._seg[j, 0] / self._len[j], self._seg[j, 1] / self._len[j]
+        d = -sy * rel[rows, j, 0] + sx * rel[rows, j, 1]
+        return s, d, self._head[j]
+
     def project(self, x: float, y: float) -> tuple[float, float, float]:
         """(s, d, heading): arc length of the nearest point, signed offset (left +) and the tangent there.
         Beyond the ends the first/last segment is extended."""
@@ -148,6 +167,9 @@ class Road:
 
     def to_sd(self, x: float, y: float) -> tuple[float, float, float]:
         return self.reference.project(x, y)
+
+    def to_sd_many(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        return self.reference.project_many(x, y)
 
     def lane_polyline(self, lane: int) -> FloatArray:
         pts = self.reference.offset(self.lane_offset(lane))

@@ -187,13 +187,9 @@ class World:
     # --- traffic -------------------------------------------------------------------------------------------
     def _sd(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Road coordinates (s, d) of everyone, the ego first, and the road heading at each."""
-        pts = [(self.ego.x, self.ego.y)] + [(a.state.x, a.state.y) for a in self.actors]
-        s = np.empty(len(pts))
-        d = np.empty(len(pts))
-        h = np.empty(len(pts))
-        for i, (x, y) in enumerate(pts):
-            s[i], d[i], h[i] = self.road.to_sd(x, y)
-        return s, d, h
+        xs = np.array([self.ego.x] + [a.state.x for a in self.actors])
+        ys = np.array([self.ego.y] + [a.state.y for a in self.actors])
+        return self.road.to_sd_many(xs, ys)
 
     def _lane_d(self, a: SimActor, s_rel: float) -> float:
         u = min(max(s_rel / a.change_len, 0.0), 1.0)
