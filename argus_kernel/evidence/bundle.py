@@ -355,18 +355,15 @@ def check_manifest(out: str | Path) -> list[str]:
     out = Path(out)
     man = json.loads((out / "manifest.json").read_text(encoding="utf-8"))
     bad: list[str] = []
-    for rel, digest in man["artifacts"].items():
-        p = out / rel
-        if not p.is_file():
-            bad.append(f"{rel}: missing")
-        elif _sha256(p) != digest:
-            bad.append(f"{rel}: SHA-256 differs")
-    for rel, digest in man["sources"].items():
-        p = ROOT / rel
-        if not p.is_file():
-            bad.append(f"source {rel}: missing")
-        elif _sha256(p) != digest:
-            bad.append(f"source {rel}: SHA-256 differs (the checkout changed since the bundle was written)")
+    for base, entries, label, why in ((out, man["artifacts"], "", ""),
+                                      (ROOT, man["sources"], "source ",
+                                       " (the checkout changed since the bundle was written)")):
+        for rel, digest in entries.items():
+            p = base / rel
+            if not p.is_file():
+                bad.append(f"{label}{rel}: missing")
+            elif _sha256(p) != digest:
+                bad.append(f"{label}{rel}: SHA-256 differs{why}")
     return bad
 
 

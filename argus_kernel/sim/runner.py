@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -90,35 +91,43 @@ def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
     return None
 
 
-def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
-    """Could full braking from this world state avoid every contact for ``horizon_s``? The exact
-    counterfactual on a copy of the world: the ego is commanded to stop straight ahead (through the same
-    controller, one frame of latency), everyone else behaves as they would. False: a braking controller
-    cannot keep this state safe (a crossing car that hits a stopped ego, a road edge too close)."""
+def _avoids_contact(world: World, horizon_s: float,
+                    command: Callable[[World], tuple[np.ndarray, float]]) -> bool:
+    """Does the ego, commanded by ``command`` (waypoints, speed) every frame through the same controller
+    (one frame of latency), avoid every contact for ``horizon_s`` on a copy of ``world``? Everyone else
+    behaves as they would."""
     w = copy.deepcopy(world)
     n0 = len(w.violations)
     end = w.frame + round(horizon_s / w.dt)
-    c, s = math.cos(w.ego.heading), math.sin(w.ego.heading)
     while w.done is None and w.frame < end:
-        wps = np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)])
-        w.step(wps, 0.0)
+        w.step(*command(w))
     return not any(v.kind.startswith("collision") for v in w.violations[n0:])
+
+
+def _drive_on(w: World) -> tuple[np.ndarray, float]:
+    x, y, _ = w.route.at(np.minimum(w.progress + np.array([2.0, 4.0, 6.0, 8.0, 10.0, 12.0]), w.route.length))
+    return np.column_stack([x, y]), w.speed_limit
+
+
+def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
+    """Could full braking from this world state avoid every contact for ``horizon_s``? The exact
+    counterfactual: the ego is commanded to stop straight ahead. False: a braking controller cannot keep
+    this state safe (a crossing car that hits a stopped ego, a road edge too close). "Straight" is the
+    heading at the start, held while the ego stops."""
+    c, s = math.cos(world.ego.heading), math.sin(world.ego.heading)
+
+    def brake_straight(w: World) -> tuple[np.ndarray, float]:
+        return np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)]), 0.0
+
+    return _avoids_contact(world, horizon_s, brake_straight)
 
 
 def drive_on_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
     """Could driving on avoid every contact for ``horizon_s``? The other extreme of `brake_avoidable`: the
-    ego follows its route at full acceleration up to the speed limit (same controller, one frame of
-    latency) on a copy of the world. A state from which neither braking nor driving on avoids a contact
-    is treated as doomed at the takeover (an inevitable-collision state as far as these two manoeuvres
-    tell; steering escapes are not searched)."""
-    w = copy.deepcopy(world)
-    n0 = len(w.violations)
-    end = w.frame + round(horizon_s / w.dt)
-    ahead = np.array([2.0, 4.0, 6.0, 8.0, 10.0, 12.0])
-    while w.done is None and w.frame < end:
-        x, y, _ = w.route.at(np.minimum(w.progress + ahead, w.route.length))
-        w.step(np.column_stack([x, y]), w.speed_limit)
-    return not any(v.kind.startswith("collision") for v in w.violations[n0:])
+    ego follows its route at full acceleration up to the speed limit. A state from which neither braking
+    nor driving on avoids a contact is treated as lost at the takeover (an inevitable-collision state as
+    far as these two manoeuvres tell; steering escapes are not searched)."""
+    return _avoids_contact(world, horizon_s, _drive_on)
 
 
 def _triggers(gate: dict[str, Any], errors: list[str]) -> list[str]:
