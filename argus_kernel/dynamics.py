@@ -120,10 +120,18 @@ def pure_pursuit(x: Any, y: Any, theta: Any, v: Any, wx: Sequence[float], wy: Se
     if n == 0 or len(wy) != n or len(wv) != n:
         raise ValueError("pure_pursuit needs at least one waypoint and one speed per waypoint")
     tx, ty, tv = wx[n - 1], wy[n - 1], wv[n - 1]
-    for j in range(n - 2, -1, -1):
-        dxj, dyj = wx[j] - x, wy[j] - y
-        far = dxj * dxj + dyj * dyj >= lookahead * lookahead
-        tx, ty, tv = ops.where(far, wx[j], tx), ops.where(far, wy[j], ty), ops.where(far, wv[j], tv)
+    if ops is MATH:  # floats: the chain below selects the first far waypoint, so stop at it
+        reach = lookahead * lookahead
+        for j in range(n - 1):
+            dxj, dyj = wx[j] - x, wy[j] - y
+            if dxj * dxj + dyj * dyj >= reach:
+                tx, ty, tv = wx[j], wy[j], wv[j]
+                break
+    else:
+        for j in range(n - 2, -1, -1):
+            dxj, dyj = wx[j] - x, wy[j] - y
+            far = dxj * dxj + dyj * dyj >= lookahead * lookahead
+            tx, ty, tv = ops.where(far, wx[j], tx), ops.where(far, wy[j], ty), ops.where(far, wv[j], tv)
     dx, dy = tx - x, ty - y
     dist = ops.sqrt(dx * dx + dy * dy + _SMALL * _SMALL)
     alpha = ops.atan2(dy, dx) - theta

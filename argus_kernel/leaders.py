@@ -117,19 +117,27 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
         xs = np.array([a.x for a in actors])
         ys = np.array([a.y for a in actors])
         s, lat, ph = frame.project(xs, ys)
+        # an actor farther from the path than half the ego width plus its half diagonal (≥ its half extent
+        # across the path, `_extent_along`) is outside the corridor; unless it is a collider it leads nothing
+        reach = np.array([0.5 * math.hypot(a.length, a.width) for a in actors]) * (1.0 + 1e-9) + half_w + 1e-9
+        maybe = (lat <= reach).tolist()
+        s_l, lat_l, ph_l = s.tolist(), lat.tolist(), ph.tolist()
         nearest_vehicle: Leader | None = None
         for j, a in enumerate(actors):
-            rel = a.heading - float(ph[j])
+            if not maybe[j] and a.id not in collider_set:
+                continue
+            sj, latj = s_l[j], lat_l[j]
+            rel = a.heading - ph_l[j]
             along = _extent_along(a.length, a.width, rel)
             across = _extent_along(a.length, a.width, rel + math.pi / 2)
-            in_corridor = float(lat[j]) <= half_w + across and float(s[j]) + along > 0.0
-            gap = max(0.0, float(s[j]) - half_l - along)
+            in_corridor = latj <= half_w + across and sj + along > 0.0
+            gap = max(0.0, sj - half_l - along)
             speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
             kind = _KIND_NAME.get(a.kind, "vehicle")
-            if a.id in collider_set and clear_side_colliders and _at_side(a, rel, float(s[j]) - along, half_l):
+            if a.id in collider_set and clear_side_colliders and _at_side(a, rel, sj - along, half_l):
                 continue
             if a.id in collider_set and not (kind == "static" and not in_corridor):
-                if float(s[j]) + along <= 0.0:  # behind the ego along the path: use the direct distance
+                if sj + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
                 leaders.append(Leader(a.id, kind, gap, speed, "collider"))
             elif in_corridor and kind == "static":

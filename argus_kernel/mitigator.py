@@ -35,7 +35,7 @@ from argus_kernel.geometry import obb_overlap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.leaders import Leader, find_leaders
 from argus_kernel.monitor import MonitorResult
-from argus_kernel.prediction import Boxes, enlargement, predict_ego_tracking
+from argus_kernel.prediction import KIND_CODES, Boxes, enlargement, predict_ego_tracking
 from argus_kernel.rerouting import Reroute, reroute
 from argus_kernel.scene import Frame, Trajectory
 
@@ -140,7 +140,7 @@ class HazardMitigator:
         g = enlargement(cfg.enlarge_ego, cfg.horizon)
         eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
         ab = monitor.actors
-        static = monitor.actor_kinds == 2
+        static = monitor.actor_kinds == KIND_CODES["static"]
         hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
         c, s = math.cos(ego.heading), math.sin(ego.heading)
         out: list[int | str] = []

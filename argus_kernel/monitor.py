@@ -31,6 +31,7 @@ from argus_kernel.control import HazardFlags
 from argus_kernel.dynamics import reference_controls
 from argus_kernel.geometry import obb_overlap
 from argus_kernel.prediction import (
+    KIND_CODES,
     Boxes,
     enlargement,
     estimate_vehicle_controls,
@@ -41,7 +42,9 @@ from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
 
 __all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "recovery_flags", "stop_region"]
 
-_KIND_CODE: dict[ActorKind | str, int] = {ActorKind.VEHICLE: 0, ActorKind.PEDESTRIAN: 1, ActorKind.STATIC: 2}
+_VEHICLE, _PEDESTRIAN, _STATIC = KIND_CODES["vehicle"], KIND_CODES["pedestrian"], KIND_CODES["static"]
+_KIND_CODE: dict[ActorKind | str, int] = {ActorKind.VEHICLE: _VEHICLE, ActorKind.PEDESTRIAN: _PEDESTRIAN,
+                                          ActorKind.STATIC: _STATIC}
 
 
 def collision_rule(has_c: bool, c: int, has_prev: bool, prev: int, t: int, window: int) -> bool:
@@ -161,24 +164,24 @@ class HazardMonitor:
             notes.append("ADS trajectory unusable: ego predicted with a = δ = 0")
         n = len(actors)
         ids = tuple(a.id for a in actors)
-        kinds = np.array([_KIND_CODE.get(a.kind, 0) for a in actors], dtype=np.int64)
-        rows = np.empty((n + 1, 8))
-        rows[0] = (ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, controls[0], controls[1])
+        codes = [_KIND_CODE.get(a.kind, _VEHICLE) for a in actors]
+        kinds = np.array(codes, dtype=np.int64)
+        table = [(ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, controls[0], controls[1])]
         prev = self._prev
         new_prev: dict[int | str, tuple[int, float, float]] = {}
         steer_max = cfg.actor_max_steer
-        for j, a in enumerate(actors, 1):
-            k = kinds[j - 1]
+        for a, k in zip(actors, codes, strict=True):
             new_prev[a.id] = (t, a.speed, a.heading)
             acc = steer = 0.0
             speed = a.speed
-            if k == 0:
+            if k == _VEHICLE:
                 p = prev.get(a.id)
                 if p is not None and p[0] == t - 1:
                     acc, steer = estimate_vehicle_controls(a.speed, p[1], a.heading, p[2], a.length, dt, steer_max)
-            elif k == 2:
+            elif k == _STATIC:
                 speed = 0.0
-            rows[j] = (a.x, a.y, a.heading, speed, a.length, a.width, acc, steer)
+            table.append((a.x, a.y, a.heading, speed, a.length, a.width, acc, steer))
+        rows = np.array(table, dtype=np.float64).reshape(n + 1, 8)
         self._next_prev = new_prev
         x, y, th, v = predict_constant(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 6], rows[:, 7],
                                        rows[:, 4], dt, H)
@@ -277,7 +280,7 @@ def recovery_flags(frame: Frame, result: MonitorResult, config: KernelConfig) ->
 
 def _static_boxes(result: MonitorResult) -> tuple[np.ndarray, ...] | None:
     act = result.actors
-    k = np.flatnonzero(result.actor_kinds == 2)
+    k = np.flatnonzero(result.actor_kinds == _STATIC)
     if not k.size:
         return None
     return (act.x[k, :1], act.y[k, :1], act.c[k, :1], act.s[k, :1],

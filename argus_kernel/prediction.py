@@ -87,13 +87,13 @@ def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: 
                          max_steer: float, a_min: float, a_max: float) -> tuple[np.ndarray, ...]:
     """Mode "tracking": the reference controller re-applied at every predicted step (SPEC §3)."""
     wx, wy, wv = waypoints[:, 0].tolist(), waypoints[:, 1].tolist(), speeds.tolist()
-    out = np.empty((4, horizon + 1))
-    state = (x, y, theta, v)
-    out[:, 0] = state
-    for k in range(1, horizon + 1):
+    state = (float(x), float(y), float(theta), float(v))
+    states = [state]
+    for _ in range(horizon):
         a, d = pure_pursuit(*state, wx, wy, wv, L, lookahead, kp, max_steer, a_min, a_max, MATH)
         state = kbm_step(*state, a, d, L, dt, MATH)
-        out[:, k] = state
+        states.append(state)
+    out = np.array(states, dtype=np.float64).T  # (4, horizon + 1), filled in one call
     return out[0], out[1], out[2], out[3]
 
 

@@ -91,6 +91,9 @@ _BOUNDARY_PIECE: Final = 8.0  # road-boundary segments are rasterised in pieces 
 _SMOOTH_HALF_WINDOW: Final = 3  # moving average over 2·3 + 1 = 7 waypoints ...
 _SMOOTH_PASSES: Final = 3  # ... applied three times (endpoints fixed)
 _MAX_SEARCH_CELLS: Final = 512 * 512  # largest A* search region (cells)
+#: A* expansions per `reroute` call, over all its searches (bounded work per frame, SPEC §6): a blockage
+#: that needs more counts as not bypassable, so the ego stops before it (the safe fallback of SPEC §4).
+_MAX_EXPANSIONS: Final = 6000
 _MAX_BATCH: Final = 1 << 21  # largest temporary array of one vectorised batch (elements)
 _BACK_CELLS: Final = 2  # the first A* window reaches this many cells behind the start / beyond the goal
 _SHORTCUT_LEAD: Final = 10.0  # shortcutting of a detour starts/ends this far (m of waypoints) before/after it
@@ -653,18 +656,22 @@ _KERNEL: Final = _smoothing_kernel(_SMOOTH_HALF_WINDOW, _SMOOTH_PASSES)
 # A* with penalties (Algorithm 1 line 14)
 
 
-def _astar(free: list[bool], step_cost: list[float], heur: list[float], turn: list[float],
-           moves: list[tuple[int, int, int, int, float]], start: int, goal: int) -> tuple[list[int] | None, int]:
+def _astar(allowed: list[int], step_cost: list[float], heur: list[float], turn: list[float],
+           offsets: list[int], lengths: list[float], start: int, goal: int,
+           budget: int) -> tuple[list[int] | None, int]:
     """A* over flat cell indices of a grid padded with a blocked border (no bounds checks).
 
-    ``free``: traversable flags; ``step_cost[k]``: the deviation penalty of entering k; ``heur[k]``: an
-    admissible, consistent estimate of the cost from k to the goal; ``turn[8·p + d]``: the heading penalty of
-    a step in direction d after a step in direction p (p = 8: the start's reference direction); ``moves``:
-    (d, flat offset, x offset, y-row offset, length) per direction — a diagonal move needs both side cells
-    free (no corner cutting). States are cells (lazy deletion; ties broken by the cell index). Returns the
-    cell sequence start … goal (or None) and the number of expanded cells.
+    ``allowed[k]``: bit d set iff the move from cell k in direction d is possible (the neighbour is
+    traversable and, for a diagonal move, both side cells too: no corner cutting; `_move_masks`);
+    ``step_cost[k]``: the deviation penalty of entering k; ``heur[k]``: an admissible, consistent estimate
+    of the cost from k to the goal; ``turn[8·p + d]``: the heading penalty of a step in direction d after a
+    step in direction p (p = 8: the start's reference direction); ``offsets[d]``/``lengths[d]``: the flat
+    index offset and the length of a move in direction d. States are cells (lazy deletion; ties broken by
+    the cell index). At most ``budget`` cells are expanded (bounded work per frame, `_MAX_EXPANSIONS`):
+    a search that would need more ends as if there were no path, so the caller stops before the
+    blockage. Returns the cell sequence start … goal (or None) and the number of expanded cells.
     """
-    n = len(free)
+    n = len(allowed)
     inf = math.inf
     g = [inf] * n
     parent = [-1] * n
@@ -673,6 +680,7 @@ def _astar(free: list[bool], step_cost: list[float], heur: list[float], turn: li
     g[start] = 0.0
     heap: list[tuple[float, int]] = [(heur[start], start)]
     pop, push = heapq.heappop, heapq.heappush
+    dirs = _MASK_DIRS
     expanded = 0
     while heap:
         _, k = pop(heap)
@@ -685,23 +693,42 @@ def _astar(free: list[bool], step_cost: list[float], heur: list[float], turn: li
                 path.append(k)
             path.reverse()
             return path, expanded
+        if expanded >= budget:
+            return None, expanded
         closed[k] = 1
         expanded += 1
         gk = g[k]
         row = 8 * arrived[k]
-        for d, off, ox, oy, length in moves:
-            nk = k + off
-            if closed[nk] or not free[nk]:
+        for d in dirs[allowed[k]]:
+            nk = k + offsets[d]
+            if closed[nk]:
                 continue
-            if ox and not (free[k + ox] and free[k + oy]):
-                continue
-            ng = gk + length + step_cost[nk] + turn[row + d]
+            ng = gk + lengths[d] + step_cost[nk] + turn[row + d]
             if ng < g[nk]:
                 g[nk] = ng
                 parent[nk] = k
                 arrived[nk] = d
                 push(heap, (ng + heur[nk], nk))
     return None, expanded
+
+
+#: The directions (in increasing order) whose bit is set in a move mask, for every 8-bit mask.
+_MASK_DIRS: Final = tuple(tuple(d for d in range(8) if m >> d & 1) for m in range(256))
+
+
+def _move_masks(free: BoolArray) -> IntArray:
+    """For the padded window ``free`` (Hp, Wp; its border is blocked): bit d of each interior cell's mask
+    is set iff the 8-connected move in direction d (`_MOVES`) leads to a traversable cell and, for a
+    diagonal move, both side cells are traversable (no corner cutting). Border cells get 0."""
+    hp, wp = free.shape
+    masks = np.zeros((hp, wp), dtype=np.intp)
+    inner = masks[1:-1, 1:-1]
+    for d, (dx, dy) in enumerate(_MOVES):
+        ok = free[1 + dy:hp - 1 + dy, 1 + dx:wp - 1 + dx]
+        if dx and dy:
+            ok = ok & free[1:hp - 1, 1 + dx:wp - 1 + dx] & free[1 + dy:hp - 1 + dy, 1:wp - 1]
+        inner |= ok.astype(np.intp) << d
+    return masks
 
 
 _ANGLES: Final = tuple(math.pi / 4.0 * d for d in range(8))
@@ -711,7 +738,8 @@ _TURN: Final = tuple(abs(math.remainder(_ANGLES[d] - _ANGLES[p], 2.0 * math.pi))
 def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: FloatArray,
                 start_cell: tuple[int, int], goal_cell: tuple[int, int], ref_heading: float,
                 window: tuple[int, int, int, int], dev_reach: float, w_dev: float,
-                w_head: float, w_right: float = 0.0) -> tuple[FloatArray | None, int]:
+                w_head: float, w_right: float = 0.0,
+                budget: int = 1 << 62) -> tuple[FloatArray | None, int]:
     """A* (Algorithm 1 line 14) from ``start_cell`` to ``goal_cell`` inside ``window`` = (ix0, iy0, ix1, iy1)
     (inclusive cell ranges).
 
@@ -731,7 +759,8 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
     states are cells, not (cell, heading), the heading penalty makes the result near-optimal rather than
     optimal.
     Returns the cell centres strictly between the start and the goal cell (possibly none), or None if no
-    path exists in the window, and the number of expanded cells.
+    path exists in the window or none was found within ``budget`` expansions, and the number of expanded
+    cells.
     """
     ix0, iy0, ix1, iy1 = window
     cell = ras.cell
@@ -765,19 +794,21 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
         dev = np.sqrt(dev).astype(np.float64)
         q = np.maximum(np.ceil(dev * (1.0 / (_SQRT2 * cell))) - 1.0, 0.0)  # #{j ≥ 1 : √2·j·cell < dev}
         heur = (dist + w_dev * (q * dev - (0.5 * _SQRT2 * cell) * q * (q + 1.0))).tolist()
-        step_cost = (w_dev * dev).tolist()
+        costs = w_dev * dev
     else:
         heur = dist.tolist()
-        step_cost = [0.0] * (Hp * Wp)
+        costs = np.zeros(Hp * Wp)
     if w_right > 0.0:  # overtake on the left: cells more than half a lane-width-metre right of the start line
         ch, sh = math.cos(ref_heading), math.sin(ref_heading)
         lateral = (ch * ys[:, None] - sh * xs[None, :]).reshape(-1)
-        step_cost = (np.asarray(step_cost) + w_right * cell * (lateral < -0.5)).tolist()
+        costs = costs + w_right * cell * (lateral < -0.5)
+    step_cost = costs.tolist()
     turn = [w_head * t for t in _TURN]
     turn += [w_head * abs(math.remainder(a - ref_heading, 2.0 * math.pi)) for a in _ANGLES]
-    moves = [(d, dy * Wp + dx, dx if (dx and dy) else 0, dy * Wp if (dx and dy) else 0,
-              cell * (_SQRT2 if (dx and dy) else 1.0)) for d, (dx, dy) in enumerate(_MOVES)]
-    path, expanded = _astar(freegrid.reshape(-1).tolist(), step_cost, heur, turn, moves, sy * Wp + sx, gy * Wp + gx)
+    offsets = [dy * Wp + dx for dx, dy in _MOVES]
+    lengths = [cell * (_SQRT2 if (dx and dy) else 1.0) for dx, dy in _MOVES]
+    path, expanded = _astar(_move_masks(freegrid).reshape(-1).tolist(), step_cost, heur, turn, offsets, lengths,
+                            sy * Wp + sx, gy * Wp + gx, budget)
     if path is None:
         return None, expanded
     bx, by = ox + (ix0 - 0.5) * cell, oy + (iy0 - 0.5) * cell  # centre of padded window cell (0, 0)
@@ -1050,9 +1081,12 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
             window = _search_window(dense, j - 1, k, margin * grid.cell, _BACK_CELLS * grid.cell, grid)
             wins = (window,) if window == full else (window, _grow(window, full, nx, ny))
             for win in wins:
+                if expansions >= _MAX_EXPANSIONS:
+                    break
                 local, n_exp = _local_path(ras, dense, spacing, dense[j - 1], start_cell, goal_cell, ref_heading,
                                            win, margin * grid.cell, cfg.astar_deviation_weight,
-                                           cfg.astar_heading_weight, cfg.astar_right_weight)
+                                           cfg.astar_heading_weight, cfg.astar_right_weight,
+                                           _MAX_EXPANSIONS - expansions)
                 expansions += n_exp
                 if local is not None:
                     break

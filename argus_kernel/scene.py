@@ -260,6 +260,9 @@ def _pf(v: object, where: str) -> float:
 
 
 def _jarr(arr: FloatArray) -> list[Any]:
+    if arr.ndim in (1, 2) and bool(np.isfinite(arr).all()):  # the common case: plain floats, one C call
+        out: list[Any] = np.asarray(arr, dtype=np.float64).tolist()
+        return out
     return [[_jf(float(v)) for v in row] for row in arr] if arr.ndim == 2 else [_jf(float(v)) for v in arr]
 
 
