@@ -49,9 +49,32 @@ __all__ = ["ArgusKernel", "frame_input_errors"]
 _ABSURD = 1e6  # |coordinate| beyond 1000 km is treated as an input error
 
 
-def _fast_valid(frame: Frame) -> bool:
+_KIND_STR = tuple((kind, str(kind)) for kind in ActorKind)
+
+
+def _kind_str(kind: object) -> str:
+    """``str(kind)`` without the enum's Python-level ``__str__`` and ``__hash__`` (identity look-up)."""
+    for member, text in _KIND_STR:
+        if kind is member:
+            return text
+    return str(kind)
+
+
+def actor_table(frame: Frame) -> np.ndarray | None:
+    """The actors' (x, y, heading, speed, length, width) as one float64 (A, 6) array, built once per frame
+    for the input screen, the digest and the monitor; None when some actor's fields cannot be read as
+    floats (the full check then reports why)."""
+    try:
+        return np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
+                        dtype=np.float64).reshape(-1, 6)
+    except Exception:  # fail-safe: hostile or malformed actors; `problems()` names them
+        return None
+
+
+def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
     """A vectorised screen: True only if `frame.problems()` would find nothing (tested against it in
-    tests/test_kernel_fuzz.py); False means "run the full check"."""
+    tests/test_kernel_fuzz.py); False means "run the full check". ``table``: `actor_table` (built here
+    if not given)."""
     ego, ads, scene, nav = frame.ego, frame.ads, frame.scene, frame.nav_point
     if not (isinstance(ego, EgoState) and isinstance(ads, Trajectory) and isinstance(scene, Scene)
             and isinstance(nav, NavPoint) and isinstance(frame.t, int) and not isinstance(frame.t, bool)
@@ -68,7 +91,9 @@ def _fast_valid(frame: Frame) -> bool:
     if acts:
         if any(a._issues or not isinstance(a.kind, ActorKind) for a in acts):
             return False
-        arr = np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in acts])
+        arr = actor_table(frame) if table is None else table
+        if arr is None or arr.shape[0] != len(acts):
+            return False
         if not (np.isfinite(arr).all() and (arr[:, 3] >= 0).all() and (arr[:, 4:] > 0).all()):
             return False
         if len({a.id for a in acts}) != len(acts):
@@ -86,15 +111,18 @@ def _fast_valid(frame: Frame) -> bool:
                 and np.isfinite(speeds).all() and (speeds >= 0).all())
 
 
-def frame_digest(frame: Frame) -> str:
-    """SHA-256 of the frame's exact content (floats bit for bit), for `record["input_digest"]`."""
+def frame_digest(frame: Frame, table: np.ndarray | None = None) -> str:
+    """SHA-256 of the frame's exact content (floats bit for bit), for `record["input_digest"]`. ``table``:
+    `actor_table` of this frame (built here if not given)."""
     h = hashlib.sha256()
     e, n = frame.ego, frame.nav_point
     h.update(repr((frame.t, e.x, e.y, e.heading, e.speed, e.length, e.width, n.x, n.y, n.heading,
                    frame.scene.speed_limit)).encode())
-    h.update(repr([(a.id, str(a.kind)) for a in frame.scene.actors]).encode())
-    h.update(np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
-                      dtype=np.float64).tobytes())
+    h.update(repr([(a.id, _kind_str(a.kind)) for a in frame.scene.actors]).encode())
+    if table is None:
+        table = np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
+                         dtype=np.float64)
+    h.update(table.tobytes())
     h.update(repr([(g.id, str(g.kind), g.x, g.y, g.heading, str(g.state)) for g in frame.scene.stop_signals])
              .encode())
     for b in frame.scene.road_boundaries:
@@ -104,16 +132,21 @@ def frame_digest(frame: Frame) -> str:
     return h.hexdigest()
 
 
-def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf) -> list[str]:
-    """Every reason this frame is not usable (SPEC §6), each naming the field."""
+def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf,
+                       table: np.ndarray | None = None) -> list[str]:
+    """Every reason this frame is not usable (SPEC §6), each naming the field. ``table``: `actor_table`."""
     if not isinstance(frame, Frame):
         return [f"frame: must be a Frame, got {type(frame).__name__}"]
-    errors = [] if _fast_valid(frame) else list(frame.problems("frame"))
+    errors = [] if _fast_valid(frame, table) else list(frame.problems("frame"))
     if last_t is not None and isinstance(frame.t, int) and frame.t != last_t + 1:
         errors.append(f"frame.t: must be {last_t + 1} (consecutive), got {frame.t}")
-    coords = [("frame.ego", frame.ego.x, frame.ego.y)] + [
-        (f"frame.scene.actors[{j}]", a.x, a.y) for j, a in enumerate(frame.scene.actors)
-    ]
+    coords = [("frame.ego", frame.ego.x, frame.ego.y)]
+    far = None
+    if table is not None and table.shape[0] == len(frame.scene.actors):
+        xy = np.abs(table[:, :2])
+        far = np.flatnonzero(np.isfinite(xy).all(axis=1) & (xy.max(axis=1, initial=0.0) > _ABSURD)).tolist()
+    acts = frame.scene.actors
+    coords += [(f"frame.scene.actors[{j}]", acts[j].x, acts[j].y) for j in (range(len(acts)) if far is None else far)]
     for where, x, y in coords:
         if math.isfinite(x) and math.isfinite(y) and max(abs(x), abs(y)) > _ABSURD:
             errors.append(f"{where}: coordinates beyond {_ABSURD:g} m are absurd, got ({x!r}, {y!r})")
@@ -176,7 +209,8 @@ class ArgusKernel:
     def step(self, frame: Frame) -> Decision:
         """Evaluate, gate and dispatch one frame (see the module docstring)."""
         t_start = time.perf_counter_ns()
-        errors = frame_input_errors(frame, self._last_t, self.config.max_speed)
+        table = actor_table(frame) if isinstance(frame, Frame) else None
+        errors = frame_input_errors(frame, self._last_t, self.config.max_speed, table)
         if errors and self.strict:
             raise InputError(errors)
         if not isinstance(frame, Frame):  # nothing of it is usable
@@ -232,7 +266,7 @@ class ArgusKernel:
             self._last_t = frame.t if self._last_t is None or not errors else max(self._last_t + 1, frame.t)
         collision_frame = result.collision_frame if result is not None else None
         record = self._record(frame, errors, flags, collision_frame, controller, trajectory, reasons, result,
-                              plan_json)
+                              plan_json, table)
         timings["step_ms"] = (time.perf_counter_ns() - t_start) / 1e6
         budget = self.config.frame_budget_ms
         record["timings"] = timings
@@ -244,10 +278,10 @@ class ArgusKernel:
 
     def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
                 controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
-                plan_json: dict[str, Any] | None) -> dict[str, Any]:
+                plan_json: dict[str, Any] | None, table: np.ndarray | None = None) -> dict[str, Any]:
         frame_json = frame.to_json() if self._log is not None else None  # the log needs it for replay
         try:
-            digest = frame_digest(frame)
+            digest = frame_digest(frame, table)
         except Exception:  # a frame too broken to hash is hashed through its repr
             digest = hashlib.sha256(repr(frame).encode()).hexdigest()
         rec: dict[str, Any] = {

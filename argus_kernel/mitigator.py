@@ -131,7 +131,9 @@ class HazardMitigator:
         ego = frame.ego
         wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
         if wps.shape[0] > _PATH_CHECK_POINTS:
-            idx = np.unique(np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(int))
+            # more than _PATH_CHECK_POINTS waypoints: the rounded, evenly spaced indices are > 1 apart, so
+            # they are distinct and increasing already (no np.unique needed)
+            idx = np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)
             wps = wps[idx]
         speeds = np.full(wps.shape[0], v_intent)
         ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,

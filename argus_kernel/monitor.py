@@ -43,8 +43,18 @@ from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
 __all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "recovery_flags", "stop_region"]
 
 _VEHICLE, _PEDESTRIAN, _STATIC = KIND_CODES["vehicle"], KIND_CODES["pedestrian"], KIND_CODES["static"]
-_KIND_CODE: dict[ActorKind | str, int] = {ActorKind.VEHICLE: _VEHICLE, ActorKind.PEDESTRIAN: _PEDESTRIAN,
-                                          ActorKind.STATIC: _STATIC}
+
+
+def _kind_code(kind: object) -> int:
+    """The `KIND_CODES` code of an actor kind by identity (an enum's ``__hash__`` runs in Python); an
+    unknown kind counts as a vehicle (the kernel never lets one through its input check)."""
+    if kind is ActorKind.VEHICLE:
+        return _VEHICLE
+    if kind is ActorKind.STATIC:
+        return _STATIC
+    if kind is ActorKind.PEDESTRIAN:
+        return _PEDESTRIAN
+    return _VEHICLE
 
 
 def collision_rule(has_c: bool, c: int, has_prev: bool, prev: int, t: int, window: int) -> bool:
@@ -164,7 +174,7 @@ class HazardMonitor:
             notes.append("ADS trajectory unusable: ego predicted with a = δ = 0")
         n = len(actors)
         ids = tuple(a.id for a in actors)
-        codes = [_KIND_CODE.get(a.kind, _VEHICLE) for a in actors]
+        codes = [_kind_code(a.kind) for a in actors]
         kinds = np.array(codes, dtype=np.int64)
         table = [(ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, controls[0], controls[1])]
         prev = self._prev

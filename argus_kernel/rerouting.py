@@ -51,6 +51,7 @@ Runtime imports: standard library and numpy only.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 from bisect import bisect_left, bisect_right
@@ -93,7 +94,7 @@ _SMOOTH_PASSES: Final = 3  # ... applied three times (endpoints fixed)
 _MAX_SEARCH_CELLS: Final = 512 * 512  # largest A* search region (cells)
 #: A* expansions per `reroute` call, over all its searches (bounded work per frame, SPEC §6): a blockage
 #: that needs more counts as not bypassable, so the ego stops before it (the safe fallback of SPEC §4).
-_MAX_EXPANSIONS: Final = 6000
+_MAX_EXPANSIONS: Final = 4000
 _MAX_BATCH: Final = 1 << 21  # largest temporary array of one vectorised batch (elements)
 _BACK_CELLS: Final = 2  # the first A* window reaches this many cells behind the start / beyond the goal
 _SHORTCUT_LEAD: Final = 10.0  # shortcutting of a detour starts/ends this far (m of waypoints) before/after it
@@ -340,6 +341,28 @@ def _mark_boxes(flat: BoolArray, n: int, x0: float, y0: float, cell: float, T: F
 
 
 def _boundary_pieces(boundaries: Sequence[npt.ArrayLike], r: float) -> FloatArray:
+    """`_boundary_table`, memoised on the exact content of the polylines (their float64 bytes) and ``r``:
+    road boundaries usually stay the same arrays from frame to frame (a map, a simulator's lane shapes), so
+    the table is built once (a pure function, so the memo cannot change a result; bounded to
+    `_PIECE_CACHE` tables per process; read-only)."""
+    key = []
+    for b in boundaries:
+        p = np.asarray(b)
+        if p.dtype != np.float64:
+            return _boundary_table(boundaries, r)
+        key.append((p.shape, p.tobytes()))
+    return _cached_table(tuple(key), float(r))
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_table(key: tuple[tuple[tuple[int, ...], bytes], ...], r: float) -> FloatArray:
+    polylines = [np.frombuffer(raw, dtype=np.float64).reshape(shape) for shape, raw in key]
+    table = _boundary_table(polylines, r)
+    table.flags.writeable = False
+    return table
+
+
+def _boundary_table(boundaries: Sequence[npt.ArrayLike], r: float) -> FloatArray:
     """Road-boundary segments as zero-width boxes (a `_mark_boxes` table with inflation ``r``), cut into
     pieces of at most `_BOUNDARY_PIECE` m (bounded rasterisation windows; `_mark_boxes` drops the pieces
     whose window misses the grid). Runs of collinear segments (direction cross products within 1e-12
@@ -712,6 +735,40 @@ def _astar(allowed: list[int], step_cost: list[float], heur: list[float], turn: 
     return None, expanded
 
 
+#: `_enclosed` gives up (answers "maybe connected") once a region holds more than this many cells.
+_ENCLOSURE_CELLS: Final = 400
+
+
+def _enclosed(free: bytes, wp: int, start: int, goal: int, limit: int) -> bool:
+    """Whether the start and the goal cell (flat indices of a padded window with a blocked border, ``wp``
+    cells a row, ``free`` one byte per cell) are certainly disconnected for A*'s moves (8-connected, a
+    diagonal move needs both side cells free): True iff the region reachable from the start, or the one
+    reachable from the goal, has at most ``limit`` cells and does not contain the other. The moves are
+    symmetric (a diagonal's side cells are the same both ways), so a path start → goal reversed is one
+    goal → start; the other cell is recognised before its own free flag is read (A* leaves the start
+    whatever its flag). False means "possibly connected": A* decides."""
+    moves = [(dy * wp + dx, dx if (dx and dy) else 0, dy * wp if (dx and dy) else 0) for dx, dy in _MOVES]
+    for src, dst in ((start, goal), (goal, start)):
+        seen = {src}
+        todo = [src]
+        escaped = False
+        while todo and not escaped:
+            k = todo.pop()
+            for off, ox, oy in moves:
+                nk = k + off
+                if nk in seen or (ox and not (free[k + ox] and free[k + oy])):
+                    continue
+                if nk == dst or len(seen) >= limit:
+                    escaped = True
+                    break
+                if free[nk]:
+                    seen.add(nk)
+                    todo.append(nk)
+        if not escaped:
+            return True
+    return False
+
+
 #: The directions (in increasing order) whose bit is set in a move mask, for every 8-bit mask.
 _MASK_DIRS: Final = tuple(tuple(d for d in range(8) if m >> d & 1) for m in range(256))
 
@@ -739,7 +796,7 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
                 start_cell: tuple[int, int], goal_cell: tuple[int, int], ref_heading: float,
                 window: tuple[int, int, int, int], dev_reach: float, w_dev: float,
                 w_head: float, w_right: float = 0.0,
-                budget: int = 1 << 62) -> tuple[FloatArray | None, int]:
+                budget: int = 1 << 62, enclosure_check: bool = False) -> tuple[FloatArray | None, int]:
     """A* (Algorithm 1 line 14) from ``start_cell`` to ``goal_cell`` inside ``window`` = (ix0, iy0, ix1, iy1)
     (inclusive cell ranges).
 
@@ -760,7 +817,9 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
     optimal.
     Returns the cell centres strictly between the start and the goal cell (possibly none), or None if no
     path exists in the window or none was found within ``budget`` expansions, and the number of expanded
-    cells.
+    cells. With ``enclosure_check`` (the whole-grid search after the window failed), `_enclosed` first
+    tells cheaply whether the start or the goal lies in a small region of its own; then there is no path,
+    and none of the per-cell costs of the window are computed (same result, far less work).
     """
     ix0, iy0, ix1, iy1 = window
     cell = ras.cell
@@ -771,6 +830,8 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
     np.logical_not(blocked[iy0 + 1:iy1 + 2, ix0 + 1:ix1 + 2], out=freegrid[1:-1, 1:-1])
     sx, sy = start_cell[0] - ix0 + 1, start_cell[1] - iy0 + 1
     gx, gy = goal_cell[0] - ix0 + 1, goal_cell[1] - iy0 + 1
+    if enclosure_check and _enclosed(freegrid.tobytes(), Wp, sy * Wp + sx, gy * Wp + gx, _ENCLOSURE_CELLS):
+        return None, 0  # no path: A* would exhaust the start's side without reaching the goal
     # cell centres of the padded window relative to the start point (well-conditioned squared distances)
     ox, oy = ras.x0, ras.y0
     xs = (ox - start_pt[0]) + (np.arange(ix0 - 1, ix1 + 2) + 0.5) * cell
@@ -1080,13 +1141,13 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
             ref_heading = math.atan2(dense[j, 1] - dense[j - 1, 1], dense[j, 0] - dense[j - 1, 0])
             window = _search_window(dense, j - 1, k, margin * grid.cell, _BACK_CELLS * grid.cell, grid)
             wins = (window,) if window == full else (window, _grow(window, full, nx, ny))
-            for win in wins:
+            for n_win, win in enumerate(wins):
                 if expansions >= _MAX_EXPANSIONS:
                     break
                 local, n_exp = _local_path(ras, dense, spacing, dense[j - 1], start_cell, goal_cell, ref_heading,
                                            win, margin * grid.cell, cfg.astar_deviation_weight,
                                            cfg.astar_heading_weight, cfg.astar_right_weight,
-                                           _MAX_EXPANSIONS - expansions)
+                                           _MAX_EXPANSIONS - expansions, enclosure_check=n_win > 0)
                 expansions += n_exp
                 if local is not None:
                     break
