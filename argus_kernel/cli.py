@@ -65,7 +65,19 @@ def _bench(args: argparse.Namespace) -> int:
     names = list(BENCHMARKS) if args.component == "all" else [args.component]
     for name in names:
         module = importlib.import_module(f"benchmarks.{name}")
-        result = module.run()
+        if args.profile:
+            import cProfile
+            import io
+            import pstats
+
+            profiler = cProfile.Profile()
+            result = profiler.runcall(module.run)
+            text = io.StringIO()
+            pstats.Stats(profiler, stream=text).sort_stats("cumulative").print_stats(args.profile_top)
+            print(f"profile of `bench {name}` (cProfile, sorted by cumulative time; its overhead inflates "
+                  f"the times of small calls):\n{text.getvalue()}")
+        else:
+            result = module.run()
         print(json.dumps(result, indent=2) if args.json else module.report(result))
     return 0
 
@@ -128,7 +140,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_replay)
     b = sub.add_parser("bench", help="run a shipped benchmark")
     b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS])
-    b.add_argument("--json", action="store_true")
+    b.add_argument("--json", action="store_true", help="print the raw result as JSON")
+    b.add_argument("--profile", action="store_true",
+                   help="run the benchmark under cProfile and print where the time goes, before the report")
+    b.add_argument("--profile-top", type=int, default=40, metavar="N",
+                   help="how many functions the profile lists (default: 40)")
     b.set_defaults(func=_bench)
     s = sub.add_parser("simulate", help="closed-loop evaluation on the scenario library (paper RQ1, RQ3–RQ5)")
     s.add_argument("--scenarios", nargs="+", metavar="NAME|FILE|DIR",

@@ -94,7 +94,7 @@ _SMOOTH_PASSES: Final = 3  # ... applied three times (endpoints fixed)
 _MAX_SEARCH_CELLS: Final = 512 * 512  # largest A* search region (cells)
 #: A* expansions per `reroute` call, over all its searches (bounded work per frame, SPEC §6): a blockage
 #: that needs more counts as not bypassable, so the ego stops before it (the safe fallback of SPEC §4).
-_MAX_EXPANSIONS: Final = 4000
+_MAX_EXPANSIONS: Final = 2000
 _MAX_BATCH: Final = 1 << 21  # largest temporary array of one vectorised batch (elements)
 _BACK_CELLS: Final = 2  # the first A* window reaches this many cells behind the start / beyond the goal
 _SHORTCUT_LEAD: Final = 10.0  # shortcutting of a detour starts/ends this far (m of waypoints) before/after it

@@ -1,8 +1,13 @@
-"""Benchmark of `ArgusKernel.step` (issue 5): per-component and whole-step times with the ADS in control
-and with the mitigator in control, for 16 and 64 actors, median and worst case, against the 50 ms frame.
+"""Benchmark of `ArgusKernel.step` (issues 5, 21): per-component and whole-step times with the ADS in control
+and with the mitigator in control, for 16 and 64 actors: median, p99 and worst case, against the 50 ms frame.
 
 Run: `argus-kernel bench kernel` or `python -m benchmarks.kernel`. The per-component times come from the
 audit record's `timings` (monitor, gate, mitigator, whole step).
+
+Method (a measurement on a shared machine, stated with its conditions): the same frame sequence is run
+`repeat` times, each time through a fresh kernel, so every frame is the same deterministic computation in
+every repetition; a frame's time is the least of its repetitions (other processes and the scheduler can
+only add time, never remove it), and the median, p99 and maximum are taken over the frames of a mode.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from argus_kernel.kernel import ArgusKernel
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 
 FRAME_MS = 50.0
+_KEYS = ("step_ms", "monitor_ms", "gate_ms", "mitigator_ms")
 
 
 def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0) -> list[Frame]:
@@ -43,42 +49,56 @@ def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0) -> list[Fra
     return out
 
 
-def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64)) -> dict[str, Any]:
-    cfg = KernelConfig()
-    result: dict[str, Any] = {"frame_ms": FRAME_MS, "machine": f"{platform.machine()}, Python "
-                              f"{platform.python_version()}, {platform.system()}", "rows": []}
+def _stats(values: list[float]) -> dict[str, float]:
+    return {"median": statistics.median(values), "p99": float(np.percentile(values, 99)), "max": max(values)}
+
+
+def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
+        config: KernelConfig | None = None) -> dict[str, Any]:
+    """The rows of the report (module docstring); ``config`` defaults to ``KernelConfig()``."""
+    cfg = config if config is not None else KernelConfig()
+    result: dict[str, Any] = {"frame_ms": FRAME_MS, "repeat": repeat, "config_digest": cfg.digest(),
+                              "machine": f"{platform.machine()}, Python {platform.python_version()}, "
+                              f"{platform.system()}", "rows": []}
     for n in sizes:
         for mode, hazard in (("ADS", False), ("MITIGATOR", True)):
-            kernel = ArgusKernel(cfg)
-            per: dict[str, list[float]] = {"step_ms": [], "monitor_ms": [], "gate_ms": [], "mitigator_ms": []}
-            for f in _frames(n, hazard, frames):
-                d = kernel.step(f)
-                if (d.controller is Control.MITIGATOR) != (mode == "MITIGATOR"):
-                    continue  # only frames in the intended mode (the first l frames of a takeover run are ADS)
-                for k in per:
-                    if k in d.record["timings"]:
-                        per[k].append(d.record["timings"][k])
+            sequence = _frames(n, hazard, frames)
+            best: list[dict[str, float]] = [{} for _ in sequence]  # per frame: least time of each key
+            in_mode = [False] * len(sequence)
+            for _ in range(max(1, repeat)):
+                kernel = ArgusKernel(cfg)
+                for i, f in enumerate(sequence):
+                    d = kernel.step(f)
+                    # only frames in the intended mode (the first l frames of a takeover run are ADS)
+                    in_mode[i] = (d.controller is Control.MITIGATOR) == (mode == "MITIGATOR")
+                    for k in _KEYS:
+                        if k in d.record["timings"]:
+                            v = float(d.record["timings"][k])
+                            best[i][k] = min(v, best[i].get(k, math.inf))
+            per = {k: [b[k] for b, keep in zip(best, in_mode, strict=True) if keep and k in b] for k in _KEYS}
             row: dict[str, Any] = {"actors": n, "control": mode, "frames": len(per["step_ms"])}
-            for k, v in per.items():
-                if v:
-                    row[k] = {"median": statistics.median(v), "max": max(v)}
+            for k, values in per.items():
+                if values:
+                    row[k] = _stats(values)
             result["rows"].append(row)
     result["worst_step_ms"] = max(r["step_ms"]["max"] for r in result["rows"] if "step_ms" in r)
     return result
 
 
 def report(result: dict[str, Any]) -> str:
-    lines = [f"ArgusKernel.step on {result['machine']} (frame: {result['frame_ms']} ms)",
-             f"{'actors':>6} {'control':>10} {'frames':>6} {'step med':>9} {'step max':>9} {'monitor':>8} "
-             f"{'gate':>7} {'mitigator':>9}"]
+    lines = [f"ArgusKernel.step on {result['machine']} (frame: {result['frame_ms']} ms; each frame the least of "
+             f"{result.get('repeat', 1)} repetitions)",
+             f"{'actors':>6} {'control':>10} {'frames':>6} {'step med':>9} {'step p99':>9} {'step max':>9} "
+             f"{'monitor':>8} {'gate':>7} {'mitigator':>9}"]
     for r in result["rows"]:
         def med(key: str, row: dict[str, Any] = r) -> str:
             return f"{row[key]['median']:.3f}" if key in row else "-"
-        step = r.get("step_ms", {"median": math.nan, "max": math.nan})
+        step = r.get("step_ms", {"median": math.nan, "p99": math.nan, "max": math.nan})
         lines.append(f"{r['actors']:6d} {r['control']:>10} {r['frames']:6d} {step['median']:9.3f} "
-                     f"{step['max']:9.3f} {med('monitor_ms'):>8} {med('gate_ms'):>7} {med('mitigator_ms'):>9}")
+                     f"{step.get('p99', math.nan):9.3f} {step['max']:9.3f} {med('monitor_ms'):>8} "
+                     f"{med('gate_ms'):>7} {med('mitigator_ms'):>9}")
     lines.append(f"worst step: {result['worst_step_ms']:.3f} ms = {result['worst_step_ms'] / result['frame_ms']:.1%} "
-                 "of a frame (times in ms, medians unless 'max')")
+                 "of a frame (times in ms, medians unless 'p99' or 'max')")
     return "\n".join(lines)
 
 

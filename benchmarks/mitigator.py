@@ -1,6 +1,8 @@
 """Benchmark of `HazardMitigator.plan` (issue 4): rerouting on the 80×80 grid, leader augmentation and the
-speed law, per frame, in a typical layout (one obstacle in the ego lane, lane change) and in the worst layout
-we could construct (a field of obstacles that makes A* expand most of the grid), beside the paper's 12.2 ms.
+speed law, per frame, in a typical layout (one obstacle in the ego lane, lane change), in the worst layout we
+could construct (a field of obstacles that makes A* expand most of the grid) and in the bounded worst case (a
+wall with no gap: A* stops at its expansion budget), beside the paper's 12.2 ms. Times are medians and maxima
+of repeated plans of the same frame.
 
 Run: `argus-kernel bench mitigator` or `python -m benchmarks.mitigator`.
 """
@@ -46,6 +48,16 @@ def worst_layout(seed: int = 0) -> Frame:
     return Frame(0, ego, plan, scene, NavPoint(35.0, 35.0, 0.0))
 
 
+def budget_layout() -> Frame:
+    """A wall of static boxes across the whole grid between the ego and the nav point, with open road on
+    both sides: no path exists and neither side is small, so the enclosure check cannot tell and A* runs
+    until its expansion budget (`argus_kernel.rerouting._MAX_EXPANSIONS`) is spent — the bounded worst case."""
+    ego = EgoState(-30.0, 0.0, 0.0, 5.0)
+    wall = tuple(Actor(200 + k, ActorKind.STATIC, 0.0, -60.0 + 4.0 * k, 0.0, 0.0, 1.0, 4.2) for k in range(31))
+    plan = Trajectory([(-30.0 + 2.0 * (k + 1), 0.0) for k in range(20)], 5.0)
+    return Frame(0, ego, plan, Scene(wall, (), (), 13.9), NavPoint(30.0, 0.0, 0.0))
+
+
 def _time(frame: Frame, repeat: int) -> dict[str, Any]:
     cfg = KernelConfig()
     monitor = HazardMonitor(cfg).evaluate(frame)
@@ -63,13 +75,16 @@ def _time(frame: Frame, repeat: int) -> dict[str, Any]:
 
 def run(repeat: int = 200) -> dict[str, Any]:
     return {"paper_ms": PAPER_MITIGATOR_MS, "typical": _time(typical_layout(), repeat),
-            "worst": _time(worst_layout(), max(20, repeat // 10))}
+            "worst": _time(worst_layout(), max(20, repeat // 10)),
+            "budget": _time(budget_layout(), max(20, repeat // 10))}
 
 
 def report(result: dict[str, Any]) -> str:
     lines = [f"HazardMitigator.plan on the 80×80 grid (paper: {result['paper_ms']} ms)",
              f"{'layout':10} {'median ms':>10} {'max ms':>8} {'A* expansions':>14} {'blocked':>8} {'vs paper':>9}"]
-    for name in ("typical", "worst"):
+    for name in ("typical", "worst", "budget"):
+        if name not in result:
+            continue
         r = result[name]
         lines.append(f"{name:10} {r['median_ms']:10.3f} {r['max_ms']:8.3f} {r['expansions']:14d} "
                      f"{r['blocked']!s:>8} {result['paper_ms'] / r['median_ms']:8.1f}×")

@@ -18,17 +18,13 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
     if progress:
         progress("F-d: measuring ArgusKernel.step (16 and 64 actors, ADS and mitigator in control)")
     t0 = time.perf_counter()
-    # best of three runs per row: the worst frame of the code path, without one-off scheduler stalls
-    benches = [run(frames=80) for _ in range(3)]
+    # every frame the least of three repetitions of the same deterministic computation: the worst frame of
+    # the code path, without the time other processes and the scheduler add (benchmarks/kernel.py)
+    bench = run(frames=80, repeat=3)
     rows: dict[tuple[int, str], dict[str, float]] = {}
-    for bench in benches:
-        for r in bench["rows"]:
-            if "step_ms" not in r:
-                continue
-            key = (int(r["actors"]), str(r["control"]))
-            prev = rows.get(key)
-            if prev is None or r["step_ms"]["max"] < prev["max"]:
-                rows[key] = {"median": float(r["step_ms"]["median"]), "max": float(r["step_ms"]["max"])}
+    for r in bench["rows"]:
+        if "step_ms" in r:
+            rows[(int(r["actors"]), str(r["control"]))] = {k: float(r["step_ms"][k]) for k in ("median", "p99", "max")}
     worst = max(v["max"] for v in rows.values())
     g1 = next((r for r in previous or [] if r.id == "G1"), None)
     g1_ok = g1 is not None and g1.status == "PROVED"
@@ -42,11 +38,12 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
         "machine that ran the claim; the measured values are in `measurements`",
         assumptions=["G1 as proved in this run (" + (g1.status if g1 else "not run") + ").",
                      "Timing is a measurement on this machine, not a bound: 16 and 64 actors, 80 frames per mode, "
-                     "the ADS and the mitigator in control (benchmarks/kernel.py), best of 3 runs per row."],
+                     "the ADS and the mitigator in control (benchmarks/kernel.py); each frame's time is the least "
+                     "of 3 repetitions of the same computation, the worst is the maximum over the frames."],
         method="z3 (G1) + measurement (argus-kernel bench kernel)",
         details=[f"{n} actors, {c}" for n, c in sorted(rows)],
         artifacts=["benchmarks/kernel.py", "argus_kernel/kernel.py"],
-        measurements={"machine": benches[0]["machine"], "worst_step_ms": worst,
+        measurements={"machine": bench["machine"], "worst_step_ms": worst, "repeat": bench["repeat"],
                       "frame_fraction": worst / FRAME_MS,
                       "rows": [{"actors": n, "control": c, **rows[(n, c)]} for n, c in sorted(rows)]},
     )]

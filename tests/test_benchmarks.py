@@ -1,0 +1,51 @@
+"""The shipped benchmarks report what issue 21 asks (p99 beside median and maximum; a profile on request)
+and bound the work of rerouting; no test here depends on how fast the machine is."""
+
+from __future__ import annotations
+
+import pytest
+
+from argus_kernel.cli import main
+from argus_kernel.config import KernelConfig
+from argus_kernel.mitigator import HazardMitigator
+from argus_kernel.monitor import HazardMonitor
+from argus_kernel.rerouting import _MAX_EXPANSIONS
+from benchmarks import kernel as kernel_bench
+from benchmarks import mitigator as mitigator_bench
+
+
+def test_kernel_bench_reports_median_p99_and_max_per_mode() -> None:
+    result = kernel_bench.run(frames=12, sizes=(4,), repeat=2)
+    assert [(r["actors"], r["control"]) for r in result["rows"]] == [(4, "ADS"), (4, "MITIGATOR")]
+    for row in result["rows"]:
+        step = row["step_ms"]
+        assert row["frames"] > 0 and 0.0 < step["median"] <= step["p99"] <= step["max"]
+    assert result["worst_step_ms"] == max(r["step_ms"]["max"] for r in result["rows"])
+    text = kernel_bench.report(result)
+    assert "step p99" in text and "least of 2 repetitions" in text
+
+
+def test_bench_profile_prints_where_the_time_goes(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "gate", "--profile", "--profile-top", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "cProfile" in out and "cumulative" in out and "TakeoverGate.step" in out
+
+
+def test_astar_stops_at_its_budget_and_the_mitigator_stops_before_the_wall() -> None:
+    """Bounded work: a wall without a gap, open road on both sides (no small region for the enclosure
+    check): A* spends exactly its budget, the reroute is blocked and the wall becomes a leader."""
+    frame = mitigator_bench.budget_layout()
+    cfg = KernelConfig()
+    plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
+    assert plan.reroute.blocked and plan.reroute.expansions == _MAX_EXPANSIONS
+    wall = [lead for lead in plan.leaders if lead.kind == "blockage"]
+    assert len(wall) == 1 and wall[0].gap < 30.0 - 0.5 * frame.ego.length  # the IDM stops before the wall
+
+
+def test_enclosed_goal_is_found_without_a_whole_grid_search() -> None:
+    """The worst layout's goal is walled in: the enclosure check ends the whole-grid search at once; the
+    result is blocked, as a full A* search would also find."""
+    frame = mitigator_bench.worst_layout()
+    cfg = KernelConfig()
+    plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
+    assert plan.reroute.blocked and plan.reroute.expansions < 1000
