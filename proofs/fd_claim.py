@@ -18,9 +18,9 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
     if progress:
         progress("F-d: measuring ArgusKernel.step (16 and 64 actors, ADS and mitigator in control)")
     t0 = time.perf_counter()
-    # every frame the least of three repetitions of the same deterministic computation: the worst frame of
+    # every frame the least of five repetitions of the same deterministic computation: the worst frame of
     # the code path, without the time other processes and the scheduler add (benchmarks/kernel.py)
-    bench = run(frames=80, repeat=3)
+    bench = run(frames=80, repeat=5)
     rows: dict[tuple[int, str], dict[str, float]] = {}
     for r in bench["rows"]:
         if "step_ms" in r:
@@ -39,7 +39,7 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
         assumptions=["G1 as proved in this run (" + (g1.status if g1 else "not run") + ").",
                      "Timing is a measurement on this machine, not a bound: 16 and 64 actors, 80 frames per mode, "
                      "the ADS and the mitigator in control (benchmarks/kernel.py); each frame's time is the least "
-                     "of 3 repetitions of the same computation, the worst is the maximum over the frames."],
+                     "of 5 repetitions of the same computation, the worst is the maximum over the frames."],
         method="z3 (G1) + measurement (argus-kernel bench kernel)",
         details=[f"{n} actors, {c}" for n, c in sorted(rows)],
         artifacts=["benchmarks/kernel.py", "argus_kernel/kernel.py"],
