@@ -679,22 +679,21 @@ _KERNEL: Final = _smoothing_kernel(_SMOOTH_HALF_WINDOW, _SMOOTH_PASSES)
 # A* with penalties (Algorithm 1 line 14)
 
 
-def _astar(allowed: list[int], step_cost: list[float], heur: list[float], turn: list[float],
-           offsets: list[int], lengths: list[float], start: int, goal: int,
+def _astar(free: list[bool], step_cost: list[float], heur: list[float], turn: list[float],
+           moves: list[tuple[int, int, int, int, float]], start: int, goal: int,
            budget: int) -> tuple[list[int] | None, int]:
     """A* over flat cell indices of a grid padded with a blocked border (no bounds checks).
 
-    ``allowed[k]``: bit d set iff the move from cell k in direction d is possible (the neighbour is
-    traversable and, for a diagonal move, both side cells too: no corner cutting; `_move_masks`);
-    ``step_cost[k]``: the deviation penalty of entering k; ``heur[k]``: an admissible, consistent estimate
-    of the cost from k to the goal; ``turn[8·p + d]``: the heading penalty of a step in direction d after a
-    step in direction p (p = 8: the start's reference direction); ``offsets[d]``/``lengths[d]``: the flat
-    index offset and the length of a move in direction d. States are cells (lazy deletion; ties broken by
-    the cell index). At most ``budget`` cells are expanded (bounded work per frame, `_MAX_EXPANSIONS`):
-    a search that would need more ends as if there were no path, so the caller stops before the
-    blockage. Returns the cell sequence start … goal (or None) and the number of expanded cells.
+    ``free``: traversable flags; ``step_cost[k]``: the deviation penalty of entering k; ``heur[k]``: an
+    admissible, consistent estimate of the cost from k to the goal; ``turn[8·p + d]``: the heading penalty of
+    a step in direction d after a step in direction p (p = 8: the start's reference direction); ``moves``:
+    (d, flat offset, x offset, y-row offset, length) per direction — a diagonal move needs both side cells
+    free (no corner cutting). States are cells (lazy deletion; ties broken by the cell index). At most
+    ``budget`` cells are expanded (bounded work per frame, `_MAX_EXPANSIONS`): a search that would need
+    more ends as if there were no path, so the caller stops before the blockage. Returns the cell sequence
+    start … goal (or None) and the number of expanded cells.
     """
-    n = len(allowed)
+    n = len(free)
     inf = math.inf
     g = [inf] * n
     parent = [-1] * n
@@ -703,7 +702,6 @@ def _astar(allowed: list[int], step_cost: list[float], heur: list[float], turn: 
     g[start] = 0.0
     heap: list[tuple[float, int]] = [(heur[start], start)]
     pop, push = heapq.heappop, heapq.heappush
-    dirs = _MASK_DIRS
     expanded = 0
     while heap:
         _, k = pop(heap)
@@ -722,11 +720,13 @@ def _astar(allowed: list[int], step_cost: list[float], heur: list[float], turn: 
         expanded += 1
         gk = g[k]
         row = 8 * arrived[k]
-        for d in dirs[allowed[k]]:
-            nk = k + offsets[d]
-            if closed[nk]:
+        for d, off, ox, oy, length in moves:
+            nk = k + off
+            if closed[nk] or not free[nk]:
                 continue
-            ng = gk + lengths[d] + step_cost[nk] + turn[row + d]
+            if ox and not (free[k + ox] and free[k + oy]):
+                continue
+            ng = gk + length + step_cost[nk] + turn[row + d]
             if ng < g[nk]:
                 g[nk] = ng
                 parent[nk] = k
@@ -767,25 +767,6 @@ def _enclosed(free: bytes, wp: int, start: int, goal: int, limit: int) -> bool:
         if not escaped:
             return True
     return False
-
-
-#: The directions (in increasing order) whose bit is set in a move mask, for every 8-bit mask.
-_MASK_DIRS: Final = tuple(tuple(d for d in range(8) if m >> d & 1) for m in range(256))
-
-
-def _move_masks(free: BoolArray) -> IntArray:
-    """For the padded window ``free`` (Hp, Wp; its border is blocked): bit d of each interior cell's mask
-    is set iff the 8-connected move in direction d (`_MOVES`) leads to a traversable cell and, for a
-    diagonal move, both side cells are traversable (no corner cutting). Border cells get 0."""
-    hp, wp = free.shape
-    masks = np.zeros((hp, wp), dtype=np.intp)
-    inner = masks[1:-1, 1:-1]
-    for d, (dx, dy) in enumerate(_MOVES):
-        ok = free[1 + dy:hp - 1 + dy, 1 + dx:wp - 1 + dx]
-        if dx and dy:
-            ok = ok & free[1:hp - 1, 1 + dx:wp - 1 + dx] & free[1 + dy:hp - 1 + dy, 1:wp - 1]
-        inner |= ok.astype(np.intp) << d
-    return masks
 
 
 _ANGLES: Final = tuple(math.pi / 4.0 * d for d in range(8))
@@ -866,10 +847,10 @@ def _local_path(ras: _Raster, ref: FloatArray, ref_spacing: float, start_pt: Flo
     step_cost = costs.tolist()
     turn = [w_head * t for t in _TURN]
     turn += [w_head * abs(math.remainder(a - ref_heading, 2.0 * math.pi)) for a in _ANGLES]
-    offsets = [dy * Wp + dx for dx, dy in _MOVES]
-    lengths = [cell * (_SQRT2 if (dx and dy) else 1.0) for dx, dy in _MOVES]
-    path, expanded = _astar(_move_masks(freegrid).reshape(-1).tolist(), step_cost, heur, turn, offsets, lengths,
-                            sy * Wp + sx, gy * Wp + gx, budget)
+    moves = [(d, dy * Wp + dx, dx if (dx and dy) else 0, dy * Wp if (dx and dy) else 0,
+              cell * (_SQRT2 if (dx and dy) else 1.0)) for d, (dx, dy) in enumerate(_MOVES)]
+    path, expanded = _astar(freegrid.reshape(-1).tolist(), step_cost, heur, turn, moves, sy * Wp + sx, gy * Wp + gx,
+                            budget)
     if path is None:
         return None, expanded
     bx, by = ox + (ix0 - 0.5) * cell, oy + (iy0 - 0.5) * cell  # centre of padded window cell (0, 0)
