@@ -243,20 +243,21 @@ class ArgusKernel:
         plan_json: dict[str, Any] | None = None
         if controller is Control.MITIGATOR:
             t0 = time.perf_counter_ns()
-            trajectory = self._stop_trajectory(frame)
+            planned: Trajectory | None = None
             if errors:
                 reasons.append("input errors: conservative stop trajectory, no rerouting on bad data")
             elif result is not None:
                 try:
                     plan = self.mitigator.plan(frame, result)
                     if not plan.trajectory.problems():
-                        trajectory = plan.trajectory
+                        planned = plan.trajectory
                         plan_json = plan.to_json()
                     else:
                         reasons.append("mitigator trajectory unusable: stop trajectory")
                 except Exception as err:
                     errors.append(f"mitigator: {type(err).__name__}: {err}")
                     reasons.append("mitigator failed: stop trajectory")
+            trajectory = planned if planned is not None else self._stop_trajectory(frame)
             timings["mitigator_ms"] = (time.perf_counter_ns() - t0) / 1e6
             if gate_control is Control.MITIGATOR:
                 reasons.append("takeover gate: mitigator in control")

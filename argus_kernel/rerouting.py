@@ -943,6 +943,16 @@ def _shortcut(ras: _Raster, P: FloatArray, cand: list[int], reach: float) -> lis
 _PAIRS: Final = [np.triu_indices(k, 1) for k in range(64)]
 
 
+def _corners(P: FloatArray) -> list[bool]:
+    """`_is_corner` for every point of P at once (False at both ends): the same cross products, in numpy."""
+    out = [False] * P.shape[0]
+    if P.shape[0] >= 3:
+        d = np.diff(P, axis=0)
+        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+        out[1:-1] = (cross != 0.0).tolist()
+    return out
+
+
 def _is_corner(P: FloatArray, k: int) -> bool:
     """Whether the path turns at P[k] (the directions to and from it differ)."""
     a, b, c = P[k - 1], P[k], P[k + 1]
@@ -1156,13 +1166,14 @@ def reroute_boxes(position: Sequence[float], heading: float, ego_length: float, 
     prev = 0
     stride = max(1, math.ceil(_SHORTCUT_STRIDE / spacing))
     local_set = {k for lo, hi in spans for k in range(lo + 1, hi)}
+    corner = _corners(rw) if merged else []
     for lo, hi in merged:
         if lo > prev:
             out.append(rw[prev:lo])
         # candidates: every `stride`-th reference waypoint and the corners of the A* cell paths
         cand = [k for k in range(lo, hi + 1)
                 if k in (lo, hi) or (k not in local_set and (k - lo) % stride == 0)
-                or (k in local_set and _is_corner(rw, k))]
+                or (k in local_set and corner[k])]
         part = _densify(rw[_shortcut(ras, rw, cand, _SHORTCUT_REACH)], spacing)
         out.append(_smooth(ras, part, _SMOOTH_HALF_WINDOW, _SMOOTH_PASSES))
         prev = hi + 1
