@@ -157,26 +157,21 @@ class HazardMitigator:
         own = Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m), ev)
         travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
 
-        def first_touch(touch: np.ndarray, really: bool) -> int | None:
-            """Index of the first pose whose box (with margin) touches; None if none, or if the ego's own
-            box already overlaps at the current pose (stopping cannot help then; moving on may)."""
-            if not touch.any():
-                return None
-            first = int(np.argmax(touch))
-            return None if first == 0 and really else first
-
         if static.any():
             k = np.flatnonzero(static)
             touch = obb_overlap(own.x, own.y, own.c, own.s, own.hl, own.hw, ab.x[k, :1], ab.y[k, :1], ab.c[k, :1],
-                                ab.s[k, :1], ab.hl[k, :1], ab.hw[k, :1])
-            now = obb_overlap(ego.x, ego.y, math.cos(ego.heading), math.sin(ego.heading), 0.5 * ego.length,
-                              0.5 * ego.width, ab.x[k, 0], ab.y[k, 0], ab.c[k, 0], ab.s[k, 0], ab.hl[k, 0],
-                              ab.hw[k, 0])
-            for row, j in enumerate(k):
-                first = first_touch(touch[row], bool(np.atleast_1d(now)[row]))
-                if first is not None:
-                    swept.append(Leader(monitor.actor_ids[int(j)], "static", float(travelled[max(first - 1, 0)]),
-                                        0.0, "swept"))
+                                ab.s[k, :1], ab.hl[k, :1], ab.hw[k, :1]).reshape(k.shape[0], -1)
+            now = np.atleast_1d(obb_overlap(ego.x, ego.y, math.cos(ego.heading), math.sin(ego.heading),
+                                            0.5 * ego.length, 0.5 * ego.width, ab.x[k, 0], ab.y[k, 0], ab.c[k, 0],
+                                            ab.s[k, 0], ab.hl[k, 0], ab.hw[k, 0]))
+            # per obstacle, the first pose whose box (with margin) touches; none if it never touches, or if
+            # the ego's own box already overlaps at the current pose (stopping cannot help then; moving on may)
+            first = np.argmax(touch, axis=1)
+            hits = touch.any(axis=1) & ~((first == 0) & now)
+            for row in np.flatnonzero(hits).tolist():
+                at = int(first[row])
+                swept.append(Leader(monitor.actor_ids[int(k[row])], "static", float(travelled[max(at - 1, 0)]),
+                                    0.0, "swept"))
         return tuple(out), tuple(swept)
 
     def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:
