@@ -131,7 +131,7 @@ def _evidence(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    v = sub.add_parser("verify", help="prove / check every formal claim (G1–G8, …) and print the results")
+    v = sub.add_parser("verify", help="prove / check every formal claim (G1–G9, …) and print the results")
     v.add_argument("--json", action="store_true", help="print a JSON list of claim records")
     v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     v.set_defaults(func=_verify)

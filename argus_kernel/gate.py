@@ -5,6 +5,8 @@ One `step(flags)` per frame, in SPEC §2 order:
 1. push the collision / signal / stall bits into Bc (length M), Bs (length M), Bst (length N);
 2. under MITIGATOR, push collision ∨ signal ∨ stall into Br (length R);
 3. under ADS, take over when count(Bc) ≥ l, count(Bs) ≥ l, or Bst is full of ones; Br := empty;
+3a. (revision 2) under ADS, take over when ``flags.imminent`` is set, whatever the buffers say; Br := empty
+   (imminent also counts as a hazard in Br, so control never returns while it is set);
 4. under MITIGATOR, return to ADS when Br is full of zeros;
 5. return the controller.
 
@@ -18,7 +20,7 @@ Representation (all O(1) per step, no buffer is re-summed):
   reads anything else of these two buffers.
 
 `proofs/gate_proofs.py` translates the source of `_reset` and `step` below into z3 terms (it does not
-re-model them) and proves G1–G8 about exactly this code; keep both methods in the translator's subset
+re-model them) and proves G1–G9 about exactly this code; keep both methods in the translator's subset
 (assignments, `if`, comparisons, + and −, `and`/`or`/`not`, list indexing, `return`).
 """
 
@@ -108,6 +110,7 @@ class TakeoverGate:
         c = flags.collision
         s = flags.signal
         st = flags.stall
+        im = flags.imminent
         # Step 1: push into Bc and Bs (ring buffers with running counts) and into Bst (trailing-ones run).
         i = self._i
         bc = self._bc
@@ -129,8 +132,9 @@ class TakeoverGate:
                 run = self._N
         self._run = run
         if self._mit:
-            # Step 2: push into Br (clean run since the takeover); step 4: return when Br is full of zeros.
-            if c or s or st:
+            # Step 2: push into Br (clean run since the takeover; imminent counts as a hazard);
+            # step 4: return when Br is full of zeros.
+            if c or s or st or im:
                 self._clean = 0
                 return _MITIGATOR
             clean = self._clean + 1
@@ -140,8 +144,8 @@ class TakeoverGate:
                 return _ADS
             self._clean = clean
             return _MITIGATOR
-        # Step 3: takeover condition, evaluated on the buffers after this frame's push.
-        if nc >= self._l or ns >= self._l or run >= self._N:
+        # Step 3a: imminent takes over at once; step 3: the condition on the buffers after this frame's push.
+        if im or nc >= self._l or ns >= self._l or run >= self._N:
             self._mit = True
             self._clean = 0
             return _MITIGATOR

@@ -157,4 +157,5 @@ def hostile_frames(draw: st.DrawFn, t: int = 0) -> object:
 
 def flag_streams(max_size: int = 200) -> st.SearchStrategy[list[HazardFlags]]:
     """Gate inputs: sequences of hazard flags."""
-    return st.lists(st.builds(HazardFlags, st.booleans(), st.booleans(), st.booleans()), max_size=max_size)
+    return st.lists(st.builds(HazardFlags, st.booleans(), st.booleans(), st.booleans(), st.booleans()),
+                    max_size=max_size)

@@ -1,4 +1,4 @@
-"""z3 proofs of the takeover-gate claims G1–G8 (SPEC §2) about the shipped `TakeoverGate` source.
+"""z3 proofs of the takeover-gate claims G1–G9 (SPEC §2) about the shipped `TakeoverGate` source.
 
 How (see docs/proofs.md):
 
@@ -53,15 +53,20 @@ _CONSTS: dict[str, Any] = {"_ADS": z3.BoolVal(False), "_MITIGATOR": z3.BoolVal(T
 
 CLAIMS: dict[str, str] = {
     "G1": "Zero-latency takeover: ADS before the step and condition 3 met ⇒ the step returns MITIGATOR.",
-    "G2": "No spurious takeover: ADS → MITIGATOR only when condition 3 (on the sliding windows) holds.",
-    "G3": "Guarded return: MITIGATOR → ADS only after R consecutive hazard-free steps after the takeover step.",
+    "G2": "No spurious takeover: ADS → MITIGATOR only when condition 3 (on the sliding windows) holds or "
+          "the imminent flag is set (step 3a).",
+    "G3": "Guarded return: MITIGATOR → ADS only after R consecutive hazard-free steps after the takeover step "
+          "(no collision, signal, stall or imminent flag).",
     "G4": "Minimum dwell: every takeover dispatches the mitigator for at least R steps.",
     "G5": "Inductive invariant: control = ADS ⇒ condition 3 is false after the step.",
-    "G6": "No chatter: after a return to ADS, no takeover happens while no new hazard flag is set.",
+    "G6": "No chatter: after a return to ADS, no takeover happens while no new hazard flag (imminent "
+          "included) is set.",
     "G7": "Refinement: Bc, Bs equal the last min(k, M) pushes; the counts, the stall run and the recovery "
           "run equal the sliding-window statistics SPEC §2 uses.",
     "G8": "Determinism and totality: step is a function of (snapshot, flags) only, never indexes out of "
           "bounds, always returns; restore(snapshot()) continues identically.",
+    "G9": "Immediate switch (revision 2): ADS before the step and the imminent flag set ⇒ the step returns "
+          "MITIGATOR, whatever the buffers say.",
 }
 
 
@@ -128,14 +133,14 @@ class _Step:
     writes: set[str]
 
 
-def _transition(code: GateCode, pre: dict[str, Any], c: Any, s: Any, st: Any) -> _Step:
-    tr = translate(code.step_src, pre, {"flags": {"collision": c, "signal": s, "stall": st}}, _CONSTS,
-                   must_return=True)
+def _transition(code: GateCode, pre: dict[str, Any], c: Any, s: Any, st: Any, im: Any) -> _Step:
+    tr = translate(code.step_src, pre, {"flags": {"collision": c, "signal": s, "stall": st, "imminent": im}},
+                   _CONSTS, must_return=True)
     return _Step(tr.state, tr.returned, [o.formula for o in tr.obligations], tr.reads, tr.writes)
 
 
-def _ghost_step(g: dict[str, Any], mit_pre: Any, out: Any, c: Any, s: Any, st: Any) -> dict[str, Any]:
-    zf = z3.Not(z3.Or(c, s, st))
+def _ghost_step(g: dict[str, Any], mit_pre: Any, out: Any, c: Any, s: Any, st: Any, im: Any) -> dict[str, Any]:
+    zf = z3.Not(z3.Or(c, s, st, im))  # hazard-free: imminent counts as a hazard (SPEC §2 step 3a)
     takeover = z3.And(z3.Not(mit_pre), out)
     ret = z3.And(mit_pre, z3.Not(out))
     return {
@@ -213,15 +218,17 @@ _BOUND_TEXT = {
 
 
 def _claim(cid: str, pre: dict[str, Any], step: _Step, g: dict[str, Any], g2: dict[str, Any],
-           inputs: tuple[Any, Any, Any], M: int) -> Any:
-    c, s, st = inputs
+           inputs: tuple[Any, Any, Any, Any], M: int) -> Any:
+    c, s, st, im = inputs
     N, R, l = pre["_N"], pre["_R"], pre["_l"]
     mit, out = pre["_mit"], step.out
-    zf = z3.Not(z3.Or(c, s, st))
+    zf = z3.Not(z3.Or(c, s, st, im))
     if cid == "G1":
         return z3.Implies(z3.And(z3.Not(mit), _cond3(g2, N, l)), out)
     if cid == "G2":
-        return z3.Implies(z3.And(z3.Not(mit), out), _cond3(g2, N, l))
+        return z3.Implies(z3.And(z3.Not(mit), out), z3.Or(_cond3(g2, N, l), im))
+    if cid == "G9":
+        return z3.Implies(z3.And(z3.Not(mit), im), out)
     if cid == "G3":
         return z3.Implies(z3.And(mit, z3.Not(out)), g2["since"] >= R)
     if cid == "G4":
@@ -238,15 +245,17 @@ def _claim(cid: str, pre: dict[str, Any], step: _Step, g: dict[str, Any], g2: di
 
 
 def _antecedent(cid: str, pre: dict[str, Any], step: _Step, g: dict[str, Any],
-                inputs: tuple[Any, Any, Any]) -> Any:
+                inputs: tuple[Any, Any, Any, Any]) -> Any:
     """The situation a claim speaks about; it must be satisfiable under the invariant (non-vacuity)."""
-    c, s, st = inputs
+    c, s, st, im = inputs
     mit, out = pre["_mit"], step.out
     return {
         "G1": z3.And(z3.Not(mit), out), "G2": z3.And(z3.Not(mit), out),
         "G3": z3.And(mit, z3.Not(out)), "G4": z3.And(mit, z3.Not(out)),
-        "G5": z3.And(mit, z3.Not(out)), "G6": z3.And(z3.Not(mit), g["q"], z3.Not(z3.Or(c, s, st))),
+        "G5": z3.And(mit, z3.Not(out)), "G6": z3.And(z3.Not(mit), g["q"], z3.Not(z3.Or(c, s, st, im))),
         "G7": z3.And(mit, z3.Not(out)), "G8": z3.And(z3.Not(mit), out),
+        "G9": z3.And(z3.Not(mit), im, z3.Not(_cond3(_ghost_step(g, mit, out, c, s, st, im), pre["_N"],
+                                                       pre["_l"]))),
     }[cid]
 
 
@@ -331,9 +340,9 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
 
     pre = _sym_state(M, N, R, l, "pre")
     g = _sym_ghost(M, "pre")
-    c, s, st = z3.Bools("c s st")
-    step = _transition(code, pre, c, s, st)
-    g2 = _ghost_step(g, pre["_mit"], step.out, c, s, st)
+    c, s, st, im = z3.Bools("c s st im")
+    step = _transition(code, pre, c, s, st, im)
+    g2 = _ghost_step(g, pre["_mit"], step.out, c, s, st, im)
     i = pre["_i"]
     premise = [dom, _invariant(pre, g, M)]
     args = (i, M, keep_smt2, queries, timeout_ms)
@@ -346,10 +355,10 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
         extra = _EXTRA_DOMAIN.get(cid)
         claim_premise = premise + ([extra(M, N, R, l)] if extra is not None else [])
         witness = _split_check(f"M={M} {cid}: non-vacuity (premise satisfiable)",
-                               [*claim_premise, _antecedent(cid, pre, step, g, (c, s, st))],
+                               [*claim_premise, _antecedent(cid, pre, step, g, (c, s, st, im))],
                                *args, want=z3.sat)
         res = _split_check(f"M={M} {cid}: Inv ∧ T ⇒ {cid}",
-                           [*claim_premise, z3.Not(_claim(cid, pre, step, g, g2, (c, s, st), M))],
+                           [*claim_premise, z3.Not(_claim(cid, pre, step, g, g2, (c, s, st, im), M))],
                            *args, want=z3.unsat)
         if res != z3.unsat:
             ok[cid] = False
@@ -364,7 +373,7 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
     if not touched <= set(STATE_SLOTS):
         ok["G8"] = False
         notes.append(f"M={M}: step touches attributes outside the snapshot: {sorted(touched - set(STATE_SLOTS))}")
-    allowed = _free_consts([*_flatten(pre), c, s, st, N, R, l])
+    allowed = _free_consts([*_flatten(pre), c, s, st, im, N, R, l])
     used = _free_consts([*_flatten(step.post), step.out])
     if not used <= allowed:
         ok["G8"] = False
@@ -412,7 +421,7 @@ def _trace_json(M: int, N: int, R: int, l: int, flags: list[HazardFlags], outs: 
                 cid: str) -> dict[str, Any]:
     return {
         "claim": cid, "params": {"M": M, "N": N, "R": R, "l": l},
-        "flags": [[int(f.collision), int(f.signal), int(f.stall)] for f in flags],
+        "flags": [[int(f.collision), int(f.signal), int(f.stall), int(f.imminent)] for f in flags],
         "outputs": [o.name for o in outs],
         "violations": [v.__dict__ for v in trace_violations(M, N, R, l, flags, outs) if v.claim == cid],
     }
@@ -468,8 +477,13 @@ MUTANTS: tuple[Mutant, ...] = (
                      "        self._mit = True\n"))),
     Mutant("return_after_R_minus_1", "G4", "control returns after R − 1 clean steps",
            "step", (("clean >= self._R", "clean >= self._R - 1"),)),
-    Mutant("recovery_ignores_stall", "G5", "the recovery buffer records collision ∨ signal only",
-           "step", (("if c or s or st:", "if c or s:"),)),
+    Mutant("recovery_ignores_stall", "G5", "the recovery buffer records collision ∨ signal ∨ imminent only",
+           "step", (("if c or s or st or im:", "if c or s or im:"),)),
+    Mutant("imminent_ignored", "G9", "step 3a left out: under ADS the imminent flag does not take over",
+           "step", (("if im or nc >= self._l", "if nc >= self._l"),)),
+    Mutant("recovery_ignores_imminent", "G3", "the recovery buffer does not count imminent as a hazard "
+           "(control could return while the ADS's command would leave the safe set)",
+           "step", (("if c or s or st or im:", "if c or s or st:"),)),
     Mutant("stall_run_sticky", "G6", "the stall run is not cleared on a stall-free frame",
            "step", (("    run = 0\n    if st:", "    run = self._run\n    if st:"),)),
     Mutant("count_not_decremented", "G7", "the running collision count never drops the oldest entry",
@@ -493,14 +507,14 @@ def bmc_counterexample(code: GateCode, cid: str, *, max_m: int = 5, depth: int =
             solver.add(extra(M, N, R, l))
         state, _ = _init(code, M, N, R, l)
         g = _ghost_init(M)
-        inputs: list[tuple[Any, Any, Any]] = []
+        inputs: list[tuple[Any, Any, Any, Any]] = []
         outs: list[Any] = []
         for k in range(depth):
-            c, s, st = z3.Bools(f"c_{k} s_{k} st_{k}")
-            step = _transition(code, state, c, s, st)
-            g2 = _ghost_step(g, state["_mit"], step.out, c, s, st)
-            bad = z3.Not(_claim(cid, state, step, g, g2, (c, s, st), M))
-            inputs.append((c, s, st))
+            c, s, st, im = z3.Bools(f"c_{k} s_{k} st_{k} im_{k}")
+            step = _transition(code, state, c, s, st, im)
+            g2 = _ghost_step(g, state["_mit"], step.out, c, s, st, im)
+            bad = z3.Not(_claim(cid, state, step, g, g2, (c, s, st, im), M))
+            inputs.append((c, s, st, im))
             outs.append(step.out)
             solver.push()
             solver.add(bad)
@@ -526,7 +540,7 @@ def replay_counterexample(mutant: Mutant, cex: dict[str, Any]) -> list[str]:
     gate._M, gate._N, gate._R, gate._l = p["M"], p["N"], p["R"], p["l"]
     gate._reset()
     ref = ReferenceGate(p["M"], p["N"], p["R"], p["l"])
-    flags = [HazardFlags(bool(a), bool(b), bool(c)) for a, b, c in cex["flags"]]
+    flags = [HazardFlags(*(bool(x) for x in bits)) for bits in cex["flags"]]
     outs: list[Control] = []
     found: set[str] = set()
     for f in flags:
@@ -563,7 +577,7 @@ def _prove_size_job(job: tuple[GateCode, int, bool, int]) -> tuple[int, _SizeRes
 def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: int = 60_000,
                     progress: Callable[[str], None] | None = None,
                     code: GateCode | None = None, jobs: int | None = None) -> list[ClaimResult]:
-    """Prove G1–G8 for `code` (default: the shipped gate) and attach each claim's mutant evidence."""
+    """Prove G1–G9 for `code` (default: the shipped gate) and attach each claim's mutant evidence."""
     code = code or shipped_code()
     queries: list[SmtQuery] = []
     ok = {cid: True for cid in CLAIMS}

@@ -22,7 +22,7 @@ def providers() -> list[tuple[str, Provider]]:
     from proofs.fd_claim import run_fd_claim
 
     return [
-        ("takeover gate G1–G8", run_gate_claims),
+        ("takeover gate G1–G9", run_gate_claims),
         ("initial state F-a", run_fa_claim),
         ("hazard monitor F-b", run_monitor_claims),
         ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),

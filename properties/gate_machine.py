@@ -27,7 +27,7 @@ load_profile()
 
 
 class GateMachine(RuleBasedStateMachine):
-    """G1–G8 checked on random runs (the stateful counterpart of the z3 proofs)."""
+    """G1–G9 checked on random runs (the stateful counterpart of the z3 proofs)."""
 
     gate: TakeoverGate
     ref: ReferenceGate
@@ -57,7 +57,7 @@ class GateMachine(RuleBasedStateMachine):
         for _ in range(n):
             self.step(HazardFlags())
 
-    @rule(n=st.integers(1, 30), which=st.sampled_from(["collision", "signal", "stall"]))
+    @rule(n=st.integers(1, 30), which=st.sampled_from(["collision", "signal", "stall", "imminent"]))
     def burst(self, n: int, which: str) -> None:
         for _ in range(n):
             self.step(HazardFlags(**{which: True}))

@@ -50,8 +50,8 @@ class ReferenceGate:
         self.bs.append(flags.signal)
         self.bst.append(flags.stall)
         if self.control is Control.MITIGATOR:
-            self.br.append(flags.collision or flags.signal or flags.stall)
-        if self.control is Control.ADS and self.condition():
+            self.br.append(flags.collision or flags.signal or flags.stall or flags.imminent)
+        if self.control is Control.ADS and (flags.imminent or self.condition()):
             self.control = Control.MITIGATOR
             self.br.clear()
         elif self.control is Control.MITIGATOR and len(self.br) == self.R and not any(self.br):
@@ -76,7 +76,8 @@ class Violation:
 def trace_violations(
     M: int, N: int, R: int, l: int, flags: Sequence[HazardFlags], outputs: Sequence[Control]
 ) -> list[Violation]:
-    """Every violation of G1–G6 in a run, judged from the inputs, the outputs and the window definitions."""
+    """Every violation of G1–G6 and G9 in a run, judged from the inputs, the outputs and the window
+    definitions (revision 2: imminent is a hazard, and under ADS it must take over at once)."""
     ref = ReferenceGate(M, N, R, l)
     out: list[Violation] = []
     before = Control.ADS
@@ -88,13 +89,15 @@ def trace_violations(
         ref.bs.append(f.signal)
         ref.bst.append(f.stall)
         cond = ref.condition()
-        hazard = f.collision or f.signal or f.stall
+        hazard = f.collision or f.signal or f.stall or f.imminent
         mit_before = before is Control.MITIGATOR
         mit_after = ctrl is Control.MITIGATOR
         if not mit_before and cond and not mit_after:
             out.append(Violation("G1", k, "condition 3 met under ADS but no takeover"))
-        if not mit_before and mit_after and not cond:
-            out.append(Violation("G2", k, "takeover without condition 3"))
+        if not mit_before and mit_after and not (cond or f.imminent):
+            out.append(Violation("G2", k, "takeover without condition 3 or imminent"))
+        if not mit_before and f.imminent and not mit_after:
+            out.append(Violation("G9", k, "imminent under ADS but no takeover"))
         clean_now = 0 if hazard else since + 1
         if mit_before and not mit_after and clean_now < R:
             out.append(Violation("G3", k, f"return after {clean_now} consecutive clean steps < R={R}"))

@@ -15,14 +15,14 @@ __all__ = ["flag_streams", "gate_params", "hazard_flags"]
 
 
 def hazard_flags(
-    collision: bool = True, signal: bool = True, stall: bool = True
+    collision: bool = True, signal: bool = True, stall: bool = True, imminent: bool = True
 ) -> st.SearchStrategy[HazardFlags]:
     """Any HazardFlags; a kind switched off (False) is never set."""
 
     def bit(on: bool) -> st.SearchStrategy[bool]:
         return st.booleans() if on else st.just(False)
 
-    return st.builds(HazardFlags, bit(collision), bit(signal), bit(stall))
+    return st.builds(HazardFlags, bit(collision), bit(signal), bit(stall), bit(imminent))
 
 
 @st.composite

@@ -135,3 +135,27 @@ def test_G8_snapshot_fields_cover_every_state_slot() -> None:
     for slot, value in zip(STATE_SLOTS, snap, strict=True):
         raw = getattr(gate, slot)
         assert (tuple(raw) if isinstance(raw, list) else raw) == value, slot
+
+
+IM = HazardFlags(imminent=True)
+
+
+def test_G9_imminent_takes_over_in_the_same_frame_whatever_the_buffers_say() -> None:
+    gate = TakeoverGate(M=5, N=200, R=20, l=4)
+    assert gate.step(Q) is ADS and gate.condition() is False
+    assert gate.step(IM) is MIT  # no window holds l ones: only step 3a can have fired
+    assert ReferenceGate(5, 200, 20, 4).step(IM) is MIT
+
+
+def test_G3_G9_imminent_counts_as_a_hazard_in_the_recovery_buffer() -> None:
+    gate = TakeoverGate(M=5, N=200, R=3, l=4)
+    assert run(gate, [IM, Q, Q, IM, Q, Q]) == [MIT] * 6  # the imminent frame restarts the clean run
+    assert gate.step(Q) is ADS  # three clean frames after the last imminent one
+
+
+def test_G9_three_flag_callers_keep_working() -> None:
+    old = HazardFlags(True, False, False)
+    assert old.imminent is False and old == HazardFlags(collision=True)
+    assert HazardFlags(imminent=True).any and not HazardFlags().any
+    with pytest.raises(TypeError):
+        HazardFlags(imminent=1)  # type: ignore[arg-type]

@@ -12,9 +12,9 @@ from proofs import gate_proofs as gp
 from proofs.translate import TranslationError, translate
 
 
-def test_G1_G8_proved_for_small_windows() -> None:
+def test_G1_G9_proved_for_small_windows() -> None:
     results = gp.run_gate_claims(max_m=6, jobs=1)
-    assert [r.id for r in results] == [f"G{k}" for k in range(1, 9)]
+    assert [r.id for r in results] == [f"G{k}" for k in range(1, 10)]
     for r in results:
         assert r.status == "PROVED", (r.id, r.details)
         assert r.counterexamples, f"{r.id} has no rejected wrong variant"
@@ -69,7 +69,7 @@ def test_verify_cli_json_reports_every_claim_with_its_expected_outcome() -> None
     within = m["worst_step_ms"] <= 50.0 / 10.0 and claims["G1"]["status"] == "PROVED"
     assert fd["status"] == ("EVIDENCED" if within else "REFUTED") and fd["holds"] == within
     assert out.returncode == (0 if within else 1)
-    for k in range(1, 9):
+    for k in range(1, 10):
         c = claims[f"G{k}"]
         assert c["status"] == "PROVED" and c["assumptions"] and c["seconds"] >= 0
         assert "M ≤ 32" in c["bound"]

@@ -2,7 +2,7 @@
 
 Steps (each shows progress on stderr):
 
-1. ``claims``: every provider of `proofs.registry` (G1–G8, F-a, F-b.*, F-c.*, F-d) with the SMT-LIB 2 text of
+1. ``claims``: every provider of `proofs.registry` (G1–G9, F-a, F-b.*, F-c.*, F-d) with the SMT-LIB 2 text of
    every z3 query kept (`smt2/<claim>/NNN-<query>.smt2`, with its result and the solver version).
 2. ``tests``: the pytest suite (unit tests and the hypothesis property suites; profile "ci", ``--full``:
    "thorough") with ``--junitxml``; requirement ids are JUnit properties (tests/conftest.py).

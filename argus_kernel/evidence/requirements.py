@@ -1,7 +1,7 @@
-"""The requirements the evidence traces (SPEC §2 G1–G8, §5 F-a…F-d) and how names refer to them.
+"""The requirements the evidence traces (SPEC §2 G1–G9, §5 F-a…F-d) and how names refer to them.
 
 A proof refers to a requirement by its claim id (``G1``, ``F-c.envelope`` → F-c). A test refers to one by
-its name: tokens ``G1`` … ``G8`` and ``Fa`` … ``Fd`` between underscores (``test_G3_G4_return_…``,
+its name: tokens ``G1`` … ``G9`` and ``Fa`` … ``Fd`` between underscores (``test_G3_G4_return_…``,
 ``test_Fc_no_rear_end_…``), or explicitly with ``@pytest.mark.requirement("F-d")``. A property suite refers
 to one in its module docstring (``properties/*.py``).
 """
@@ -30,14 +30,15 @@ REQUIREMENTS: tuple[Requirement, ...] = (
     Requirement("G6", "No chatter after a return", "SPEC §2"),
     Requirement("G7", "Ring buffers refine the sliding-window model", "SPEC §2"),
     Requirement("G8", "Determinism, totality, snapshot/restore", "SPEC §2"),
+    Requirement("G9", "Immediate switch: imminent under ADS ⇒ takeover at once (revision 2)", "SPEC §2"),
     Requirement("F-a", "Initial safety s_0 ∈ Φ_safe (assumption, checked at the first frame)", "SPEC §5"),
     Requirement("F-b", "Monitor completeness under exact prediction", "SPEC §5"),
     Requirement("F-c", "Mitigator forward invariance: no rear-end, no stall, under stated bounds", "SPEC §5"),
     Requirement("F-d", "Gate latency: G1 plus the worst-case step time far below a frame", "SPEC §5"),
 )
 _IDS = {r.id for r in REQUIREMENTS}
-_NAME_TOKEN = re.compile(r"(?<![A-Za-z0-9])(G[1-8]|F[a-d])(?![A-Za-z0-9])")
-_TEXT_TOKEN = re.compile(r"(?<![A-Za-z0-9-])(G[1-8]|F-[a-d])(?![A-Za-z0-9])")
+_NAME_TOKEN = re.compile(r"(?<![A-Za-z0-9])(G[1-9]|F[a-d])(?![A-Za-z0-9])")
+_TEXT_TOKEN = re.compile(r"(?<![A-Za-z0-9-])(G[1-9]|F-[a-d])(?![A-Za-z0-9])")
 
 
 def claim_requirement(claim_id: str) -> str:
@@ -46,7 +47,7 @@ def claim_requirement(claim_id: str) -> str:
 
 
 def ids_in_name(name: str) -> list[str]:
-    """Requirement ids in a test name (underscore-separated tokens ``G1`` … ``G8``, ``Fa`` … ``Fd``)."""
+    """Requirement ids in a test name (underscore-separated tokens ``G1`` … ``G9``, ``Fa`` … ``Fd``)."""
     out: list[str] = []
     for tok in _NAME_TOKEN.findall(name.replace("_", " ")):
         rid = tok if tok.startswith("G") else f"F-{tok[1]}"
@@ -56,9 +57,9 @@ def ids_in_name(name: str) -> list[str]:
 
 
 def ids_in_text(text: str) -> list[str]:
-    """Requirement ids written in prose (``G1`` … ``G8``, ``F-a`` … ``F-d``; ``G1–G8`` means all eight)."""
+    """Requirement ids written in prose (``G1`` … ``G9``, ``F-a`` … ``F-d``; ``G1–G9`` means all nine)."""
     out: list[str] = []
-    for a, b in re.findall(r"G([1-8])\s*[–-]\s*G([1-8])", text):
+    for a, b in re.findall(r"G([1-9])\s*[–-]\s*G([1-9])", text):
         for k in range(int(a), int(b) + 1):
             if f"G{k}" not in out:
                 out.append(f"G{k}")
