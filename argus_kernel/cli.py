@@ -129,7 +129,10 @@ def _evidence(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from argus_kernel import __version__
+
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"argus-kernel {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     v = sub.add_parser("verify", help="prove / check every formal claim (G1–G9, …) and print the results")
     v.add_argument("--json", action="store_true", help="print a JSON list of claim records")

@@ -49,3 +49,4 @@ def test_enclosed_goal_is_found_without_a_whole_grid_search() -> None:
     cfg = KernelConfig()
     plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
     assert plan.reroute.blocked and plan.reroute.expansions < 1000
+
