@@ -156,6 +156,12 @@ def hostile_frames(draw: st.DrawFn, t: int = 0) -> object:
 
 
 def flag_streams(max_size: int = 200) -> st.SearchStrategy[list[HazardFlags]]:
-    """Gate inputs: sequences of hazard flags."""
-    return st.lists(st.builds(HazardFlags, st.booleans(), st.booleans(), st.booleans(), st.booleans()),
-                    max_size=max_size)
+    """Gate inputs: hazard-flag sequences mixing quiet stretches and bursts of any flags (bursts make
+    takeovers likely, quiet stretches make returns likely). The one `flag_streams` of the project
+    (`properties.strategies` re-exports it)."""
+    any_flags = st.builds(HazardFlags, st.booleans(), st.booleans(), st.booleans(), st.booleans())
+    quiet = st.lists(st.just(HazardFlags()), min_size=0, max_size=25)
+    burst = st.lists(any_flags, min_size=1, max_size=12)
+    return st.lists(st.one_of(quiet, burst), max_size=max(1, max_size // 4)).map(
+        lambda parts: [f for part in parts for f in part][:max_size]
+    )

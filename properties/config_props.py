@@ -31,7 +31,6 @@ from argus_kernel.config import (
     KernelConfig,
 )
 from argus_kernel.gate_domain import gate_domain_violation
-from properties.profiles import load_profile
 
 __all__ = [
     "invalid_config_changes",
@@ -45,7 +44,6 @@ __all__ = [
     "valid_configs",
 ]
 
-load_profile()
 
 Kwargs = dict[str, Any]
 _GATE = ("M", "N", "R", "l")

@@ -18,12 +18,10 @@ from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, ru
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import TakeoverGate
 from properties.gate_reference import ReferenceGate, trace_violations
-from properties.profiles import load_profile
 from properties.strategies import gate_params, hazard_flags
 
 __all__ = ["GateMachine"]
 
-load_profile()
 
 
 class GateMachine(RuleBasedStateMachine):

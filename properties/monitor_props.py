@@ -36,11 +36,10 @@ from argus_kernel.dynamics import MATH, kbm_step
 from argus_kernel.geometry import obb_overlap
 from argus_kernel.monitor import HazardMonitor
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
-from properties.profiles import load_profile, scaled_settings
+from properties.profiles import scaled_settings
 
 __all__ = ["ExactActor", "ExactOutcome", "ExactScene", "exact_scenes", "run_exact_scene"]
 
-load_profile()
 
 T_OBSERVED = 20  # frames the monitor sees after frame 0
 

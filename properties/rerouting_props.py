@@ -32,7 +32,6 @@ from hypothesis import strategies as st
 from argus_kernel.config import KernelConfig
 from argus_kernel.rerouting import Reroute, reroute
 from argus_kernel.scene import Actor, ActorKind, EgoState, NavPoint, Scene
-from properties.profiles import load_profile
 
 __all__ = [
     "Layout",
@@ -45,7 +44,6 @@ __all__ = [
     "test_reroute_waypoints_on_traversable_cells",
 ]
 
-load_profile()
 
 CONFIG = KernelConfig()
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from hypothesis import strategies as st
 
 from argus_kernel.control import HazardFlags
+from argus_kernel.testing import flag_streams  # the one flag_streams, re-exported
 
 __all__ = ["flag_streams", "gate_params", "hazard_flags"]
 
@@ -33,12 +34,3 @@ def gate_params(draw: st.DrawFn, max_m: int = 8, max_n: int = 8, max_r: int = 10
     R = draw(st.integers(max(1, M - l + 1), max(max_r, M - l + 1)))
     N = draw(st.integers(1, max_n))
     return M, N, R, l
-
-
-def flag_streams(max_size: int = 120) -> st.SearchStrategy[list[HazardFlags]]:
-    """Flag sequences mixing quiet stretches and hazard bursts (bursts make takeovers likely)."""
-    quiet = st.lists(st.just(HazardFlags()), min_size=0, max_size=25)
-    burst = st.lists(hazard_flags(), min_size=1, max_size=12)
-    return st.lists(st.one_of(quiet, burst), max_size=12).map(
-        lambda parts: [f for part in parts for f in part][:max_size]
-    )

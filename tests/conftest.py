@@ -1,12 +1,18 @@
 """Requirement ids as JUnit properties (issue 7): every test whose name names a requirement (``test_G1_…``,
 ``test_Fc_…``) or that carries ``@pytest.mark.requirement("F-d")`` gets a ``requirement`` property per id,
-which ``pytest --junitxml`` writes into the report the evidence bundle traces."""
+which ``pytest --junitxml`` writes into the report the evidence bundle traces.
+
+The project's own suite opts into its hypothesis profile here (``$ARGUS_HYPOTHESIS_PROFILE``, default "ci");
+importing ``properties`` never changes the active profile of a user's suite."""
 
 from __future__ import annotations
 
 import pytest
 
 from argus_kernel.evidence.requirements import ids_in_name
+from properties.profiles import load_profile
+
+load_profile()
 
 
 def pytest_configure(config: pytest.Config) -> None:
