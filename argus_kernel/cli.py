@@ -29,11 +29,39 @@ def _progress(quiet: bool) -> Any:
     return show
 
 
-def _verify(args: argparse.Namespace) -> int:
-    from proofs.registry import run_all
+class CLIError(Exception):
+    """A user mistake on the command line: reported as one line, exit code 2 (no traceback)."""
 
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number ≥ 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number ≥ 1, got {value}")
+    return value
+
+
+def _verify(args: argparse.Namespace) -> int:
+    try:
+        from proofs.registry import claim_selects, providers_for, run_all
+    except ImportError as err:  # a lean install without the verification extra
+        raise CLIError(f"verify needs the verification tools ({err.name} is missing): "
+                       "pip install 'argus-kernel[test]'") from None
+
+    only = None
+    if args.claim:
+        try:
+            only = providers_for(args.claim)
+        except ValueError as err:
+            raise CLIError(str(err)) from None
     t0 = time.perf_counter()
-    results = run_all(progress=_progress(args.quiet))
+    results = run_all(progress=_progress(args.quiet), only=only)
+    if args.claim:
+        results = [r for r in results if any(claim_selects(sel, r.id) for sel in args.claim)]
+        if not results:
+            raise CLIError(f"no claim is named {' '.join(args.claim)}")
     total = time.perf_counter() - t0
     if args.json:
         print(json.dumps([r.to_json() for r in results], indent=2, ensure_ascii=False))
@@ -83,7 +111,12 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _replay(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from argus_kernel.audit import replay
+
+    if not Path(args.log).is_file():
+        raise CLIError(f"{args.log}: no such audit log")
 
     result = replay(args.log)
     where = f" (line {result.line})" if result.line is not None else ""
@@ -94,9 +127,21 @@ def _replay(args: argparse.Namespace) -> int:
 def _simulate(args: argparse.Namespace) -> int:
     import shlex
 
+    from argus_kernel.sim.ads import make_ads
     from argus_kernel.sim.metrics import markdown
+    from argus_kernel.sim.scenario import ScenarioError, load_scenarios
     from argus_kernel.sim.simulate import simulate
 
+    for name in args.ads or ():
+        try:
+            make_ads(name, 0)
+        except KeyError as err:
+            raise CLIError(str(err.args[0])) from None
+    try:
+        if args.scenarios and not load_scenarios(args.scenarios):
+            raise CLIError(f"no scenario found in {' '.join(args.scenarios)}")
+    except ScenarioError as err:
+        raise CLIError(str(err)) from None
     command = "argus-kernel simulate" + "".join(f" {shlex.quote(a)}" for a in args.argv)
     summary = simulate(args.scenarios, args.ads, args.perception, bare=not args.no_bare, ablation=args.ablation,
                        sweeps=args.sweep or (), out=args.out, jobs=args.jobs, seed=args.seed, plots=not args.no_plots,
@@ -137,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="prove / check every formal claim (G1–G9, …) and print the results")
     v.add_argument("--json", action="store_true", help="print a JSON list of claim records")
     v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    v.add_argument("--claim", nargs="+", metavar="ID",
+                   help="run only these claims: ids (G9, F-c.envelope) or families (F-c); F-d also runs G1")
     v.set_defaults(func=_verify)
     r = sub.add_parser("replay", help="re-execute an audit log and check it is bit-identical and untampered")
     r.add_argument("log", help="the JSON Lines audit log written with ArgusKernel(audit_path=...)")
@@ -159,7 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--ablation", action="store_true", help="add the RQ4 ablation variants (perturbed perception)")
     s.add_argument("--sweep", nargs="+", choices=["buffers", "enlarge"], help="add the RQ5 parameter sweeps")
     s.add_argument("--out", default="argus-simulate", help="output folder (default: ./argus-simulate)")
-    s.add_argument("--jobs", type=int, default=None, help="processes (default: one per core)")
+    s.add_argument("--jobs", type=_positive_int, default=None, help="processes (default: one per core)")
     s.add_argument("--seed", type=int, default=0, help="base seed of the noise models")
     s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     s.add_argument("--quiet", action="store_true", help="no progress bar and no table on stdout")
@@ -173,9 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--providers", nargs="+", metavar="TEXT",
                    help="only the claim providers whose name contains TEXT (e.g. 'gate', 'F-c')")
     e.add_argument("--scenarios", nargs="+", metavar="NAME", help="closed-loop subset (default: the case studies)")
-    e.add_argument("--jobs", type=int, default=None, help="processes for the closed loop")
+    e.add_argument("--jobs", type=_positive_int, default=None, help="processes for the closed loop")
     e.add_argument("--check", metavar="DIR", help="verify the manifest hashes of a written bundle and exit")
-    e.add_argument("--quiet", action="store_true")
+    e.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     e.set_defaults(func=_evidence)
     return parser
 
@@ -184,7 +231,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     raw = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(raw)
     args.argv = raw[1:]
-    code: int = args.func(args)
+    try:
+        code: int = args.func(args)
+    except CLIError as err:
+        print(f"argus-kernel {args.command}: error: {err}", file=sys.stderr)
+        return 2
     return code
 
 

@@ -9,7 +9,7 @@ from proofs.claims import ClaimResult
 from proofs.gate_proofs import run_gate_claims
 from proofs.monitor_claims import run_monitor_claims
 
-__all__ = ["Provider", "providers", "run_all"]
+__all__ = ["Provider", "claim_selects", "providers", "providers_for", "run_all"]
 
 Provider = Callable[..., list[ClaimResult]]
 
@@ -31,9 +31,51 @@ def providers() -> list[tuple[str, Provider]]:
     ]
 
 
-def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None) -> list[ClaimResult]:
+def claim_selects(selector: str, claim_id: str) -> bool:
+    """Whether ``selector`` (an id such as ``G9``, ``F-c.envelope``, or a family such as ``F-c``) names the
+    claim ``claim_id``."""
+    return claim_id == selector or claim_id.startswith(selector + ".")
+
+
+def _prefixes(sel: str) -> tuple[str, ...] | None:
+    """The provider-name prefixes that report the claims ``sel`` selects (F-d needs G1 in the same run)."""
+    if len(sel) == 2 and sel[0] == "G" and sel[1] in "123456789":
+        return ("takeover gate",)
+    if sel == "F-a":
+        return ("initial state",)
+    if sel == "F-b":
+        return ("hazard monitor", "enlargement")
+    if sel == "F-b.enlargement":
+        return ("enlargement",)
+    if sel.startswith("F-b."):
+        return ("hazard monitor",)
+    if sel == "F-c" or sel.startswith("F-c."):
+        return ("mitigator",)
+    if sel == "F-d":
+        return ("takeover gate", "gate latency")
+    return None
+
+
+def providers_for(selectors: list[str]) -> list[str]:
+    """The names of the providers needed for ``selectors``; ValueError for a selector no claim can have."""
+    names = [name for name, _ in providers()]
+    need: set[str] = set()
+    for sel in selectors:
+        prefixes = _prefixes(sel)
+        if prefixes is None:
+            raise ValueError(f"unknown claim {sel!r}: give ids such as G1 … G9, F-a, F-b.eventual, F-c.envelope, "
+                             "F-d, or a family such as F-b, F-c")
+        need |= {n for n in names if n.startswith(prefixes)}
+    return [n for n in names if n in need]
+
+
+def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
+            only: list[str] | None = None) -> list[ClaimResult]:
+    """Every claim (``only``: the providers of these names, in report order)."""
     results: list[ClaimResult] = []
     for _name, fn in providers():
+        if only is not None and _name not in only:
+            continue
         if "previous" in inspect.signature(fn).parameters:
             results += fn(keep_smt2=keep_smt2, progress=progress, previous=list(results))
         else:

@@ -39,3 +39,43 @@ def test_there_is_one_flag_streams() -> None:
     import properties.strategies
 
     assert properties.strategies.flag_streams is argus_kernel.testing.flag_streams
+
+
+@pytest.mark.parametrize("argv", [
+    ["replay", "/nonexistent/drive.jsonl"],
+    ["simulate", "--ads", "nobody", "--quiet"],
+    ["simulate", "--ads", "staller+fast", "--quiet"],
+    ["simulate", "--scenarios", "no_such_scenario", "--quiet"],
+    ["verify", "--claim", "G42", "--quiet"],
+    ["verify", "--claim", "F-c.bogus", "--quiet"],
+])
+def test_documented_mistakes_end_in_one_line_and_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str],
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    if argv[0] == "verify" and argv[2] == "F-c.bogus":  # the selector is valid, the claim id is not
+        import proofs.registry
+
+        monkeypatch.setattr(proofs.registry, "run_all", lambda **_: [])
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"argus-kernel {argv[0]}: error: ")
+
+
+def test_an_empty_scenario_folder_and_bad_numbers_are_refused(tmp_path: object, capsys: pytest.CaptureFixture[str]
+                                                              ) -> None:
+    assert main(["simulate", "--scenarios", str(tmp_path), "--quiet"]) == 2
+    assert "no scenario found" in capsys.readouterr().err
+    for bad in ("-3", "0", "two"):
+        with pytest.raises(SystemExit) as done:
+            main(["simulate", "--jobs", bad])
+        assert done.value.code == 2
+        assert "--jobs" in capsys.readouterr().err
+
+
+def test_verify_runs_one_claim() -> None:
+    from proofs.registry import claim_selects, providers_for
+
+    assert providers_for(["F-c.envelope"]) == ["mitigator F-c"]
+    assert providers_for(["F-d"]) == ["takeover gate G1–G9", "gate latency F-d"]
+    assert claim_selects("F-c", "F-c.envelope") and not claim_selects("F-c.env", "F-c.envelope")
+    with pytest.raises(ValueError):
+        providers_for(["H1"])
