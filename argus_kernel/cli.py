@@ -33,6 +33,20 @@ class CLIError(Exception):
     """A user mistake on the command line: reported as one line, exit code 2 (no traceback)."""
 
 
+#: The extra that provides each optional third-party package a command needs (pyproject.toml).
+_EXTRA_OF = {"z3": "verify", "casadi": "verify", "hypothesis": "verify", "matplotlib": "sim", "tqdm": "sim",
+             "markdown": "evidence", "jsonschema": "evidence", "pytest": "evidence", "shapely": "test"}
+
+
+def _missing_extra(err: ImportError, command: str) -> CLIError:
+    top = (err.name or "").split(".")[0]
+    extra = _EXTRA_OF.get(top)
+    if extra is None:
+        raise err
+    return CLIError(f"{command} needs the '{extra}' extra ({top} is not installed): "
+                    f"pip install 'argus-kernel[{extra}]'")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -47,8 +61,7 @@ def _verify(args: argparse.Namespace) -> int:
     try:
         from proofs.registry import claim_selects, providers_for, run_all
     except ImportError as err:  # a lean install without the verification extra
-        raise CLIError(f"verify needs the verification tools ({err.name} is missing): "
-                       "pip install 'argus-kernel[test]'") from None
+        raise _missing_extra(err, "verify") from None
 
     only = None
     if args.claim:
@@ -233,6 +246,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.argv = raw[1:]
     try:
         code: int = args.func(args)
+    except ImportError as err:
+        message = _missing_extra(err, f"argus-kernel {args.command}")  # re-raises what no extra provides
+        print(f"argus-kernel {args.command}: error: {message}", file=sys.stderr)
+        return 2
     except CLIError as err:
         print(f"argus-kernel {args.command}: error: {err}", file=sys.stderr)
         return 2

@@ -79,3 +79,40 @@ def test_verify_runs_one_claim() -> None:
     assert claim_selects("F-c", "F-c.envelope") and not claim_selects("F-c.env", "F-c.envelope")
     with pytest.raises(ValueError):
         providers_for(["H1"])
+
+
+def test_the_runtime_installs_numpy_only_and_the_tools_are_extras() -> None:
+    import tomllib
+    from pathlib import Path
+
+    project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    assert [d.split(">")[0].split("=")[0].strip() for d in project["dependencies"]] == ["numpy"]
+    extras = project["optional-dependencies"]
+    assert {"verify", "sim", "evidence", "test", "all"} <= set(extras)
+    assert any(d.startswith("z3-solver") for d in extras["verify"])
+
+
+def test_the_runtime_and_the_cli_work_without_the_extras() -> None:
+    """With every optional package made unimportable, the kernel steps a frame, `--help` works, and
+    `verify` says which extra to install (one line, exit 2)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, importlib.abc\n"
+        "class Block(importlib.abc.MetaPathFinder):\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] in ('z3', 'casadi', 'hypothesis', 'matplotlib', 'tqdm', 'markdown',\n"
+        "                                  'jsonschema', 'pytest', 'shapely'):\n"
+        "            raise ImportError(f'blocked {name}', name=name)\n"
+        "sys.meta_path.insert(0, Block())\n"
+        "from argus_kernel import ArgusKernel, Frame, EgoState, Trajectory, Scene, NavPoint\n"
+        "d = ArgusKernel().step(Frame(0, EgoState(0, 0, 0, 5), Trajectory([(2, 0), (4, 0)], 5), Scene(),\n"
+        "                             NavPoint(30, 0, 0)))\n"
+        "print(d.controller.name)\n"
+        "from argus_kernel.cli import main\n"
+        "print('verify', main(['verify', '--quiet']))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["ADS", "verify", "2"]
+    assert "pip install 'argus-kernel[verify]'" in out.stderr and len(out.stderr.strip().splitlines()) == 1
