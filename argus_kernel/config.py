@@ -397,7 +397,7 @@ class KernelConfig:
     )
     envelope_margin: float = _param(
         0.5, unit="m", rng=FieldRange("float", 0.0, 20.0, low_open=True),
-        source="SPEC §5 F-c (VERIFICATION-NOTES: tight at zero margin, use a margin > 0)",
+        source="SPEC §5 F-c (docs/mitigator-verification.md#background: tight at zero margin, use a margin > 0)",
         doc="Gap kept in reserve by Φ_safe.",
     )
     max_speed: float = _param(
@@ -437,7 +437,7 @@ class KernelConfig:
                 raise ConfigError(name, f"{name} must be a bool, got {getattr(self, name)!r}")
         if self.envelope_B_lead < self.envelope_b_ego:
             raise ConfigError("envelope_B_lead", "envelope_B_lead must be ≥ envelope_b_ego, or Φ_safe is not "
-                              f"invariant (VERIFICATION-NOTES), got {self.envelope_B_lead!r} < "
+                              f"invariant (docs/mitigator-verification.md#background), got {self.envelope_B_lead!r} < "
                               f"{self.envelope_b_ego!r}")
         if not self.stop_line_gap < self.stop_region_size:  # (4) cross-field
             raise ConfigError("stop_line_gap", f"stop_line_gap must be < stop_region_size = "

@@ -1,5 +1,5 @@
-"""The verified braking envelope of the hazard mitigator (SPEC §4, §5 F-c; VERIFICATION-NOTES "Safe
-longitudinal gap", "Discrete time matters").
+"""The verified braking envelope of the hazard mitigator (SPEC §4, §5 F-c; the facts it rests on:
+docs/mitigator-verification.md#background, verified ACC and discrete time).
 
 The mitigator dispatches ``min(IDM speed, envelope_speed(...))``. This module holds the envelope and the
 safe set it keeps invariant; `proofs/fc_proofs.py` proves the claims below about *this source text* (via
@@ -90,7 +90,8 @@ class EnvelopeParams:
         checks = (
             (self.dt > 0.0, "dt > 0"),
             (self.b_ego > 0.0, "b_ego > 0"),
-            (self.B_lead >= self.b_ego, "B_lead ≥ b_ego (VERIFICATION-NOTES: with B < b the invariant fails)"),
+            (self.B_lead >= self.b_ego,
+             "B_lead ≥ b_ego (docs/mitigator-verification.md#background: with B < b the invariant fails)"),
             (self.b_phys >= self.b_ego, "b_phys ≥ b_ego (the ego can brake at least as hard as relied on)"),
             (self.B_lead >= self.b_phys, "B_lead ≥ b_phys (Loos et al.: B bounds every car's braking)"),
             (self.a_max >= 0.0, "a_max ≥ 0"),

@@ -1,4 +1,4 @@
-"""F-c, mitigator forward invariance (SPEC §4, §5; issue 4 item 3; VERIFICATION-NOTES): the claims.
+"""F-c, mitigator forward invariance (SPEC §4, §5; docs/mitigator-verification.md#background): the claims.
 
 * ``F-c.envelope`` (PROVED, z3): every speed command in [0, `envelope_speed`] keeps the invariant J of
   `argus_kernel.envelope` for every leader braking at most B_lead, under one frame of latency and the exact
@@ -125,8 +125,9 @@ def actuator(c, v, u, *, dt, b_phys, a_max):
 
 LEADER = '''
 def leader(v_lead, v_next, d_lead, d_brake, *, B_lead):
-    """Any leader braking at most B_lead, over a time step (VERIFICATION-NOTES): displacement at least the
-    maximum-braking displacement d_brake, speed ≥ 0, stopping point x + v²/(2B) never decreases."""
+    """Any leader braking at most B_lead, over a time step (docs/mitigator-verification.md#background):
+    displacement at least the maximum-braking displacement d_brake, speed ≥ 0, stopping point x + v²/(2B)
+    never decreases."""
     return v_next >= 0 and d_lead >= d_brake and 2 * B_lead * d_lead + v_next * v_next >= v_lead * v_lead
 '''
 

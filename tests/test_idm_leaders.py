@@ -27,7 +27,7 @@ def test_idm_free_road_and_standstill() -> None:
 
 
 def test_idm_demands_braking_beyond_physical_limits_with_paper_parameters() -> None:
-    # VERIFICATION-NOTES: about −37.5 m/s² at s = 4.06 m, v = 8, v_l ≈ 0.1 (v0 = 10)
+    # docs/mitigator-verification.md §Background: about −37.5 m/s² at s = 4.06 m, v = 8, v_l ≈ 0.1 (v0 = 10)
     a = idm_acceleration(8.0, 4.06, 8.0 - 0.1, v0=10.0, s0=4.0, T=0.25, a=11.0, b=20.0, delta=4.0)
     assert a < -30.0
 
