@@ -31,7 +31,7 @@ def test_importing_the_property_suites_leaves_the_hypothesis_profile_alone() -> 
             "print(before, settings.get_current_profile_name())\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     before, after = out.stdout.split()
-    assert before == after == "default"
+    assert before == after  # "default", or hypothesis's own "ci" when the CI variable is set
 
 
 def test_there_is_one_flag_streams() -> None:
