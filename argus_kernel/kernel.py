@@ -62,8 +62,8 @@ def _kind_str(kind: object) -> str:
 
 def actor_table(frame: Frame) -> np.ndarray | None:
     """The actors' (x, y, heading, speed, length, width) as one float64 (A, 6) array, built once per frame
-    for the input screen, the digest and the monitor; None when some actor's fields cannot be read as
-    floats (the full check then reports why)."""
+    for the input screen and the digest; None when some actor's fields cannot be read as floats (the full
+    check then reports why)."""
     try:
         return np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
                         dtype=np.float64).reshape(-1, 6)
@@ -120,8 +120,9 @@ def frame_digest(frame: Frame, table: np.ndarray | None = None) -> str:
                    frame.scene.speed_limit)).encode())
     h.update(repr([(a.id, _kind_str(a.kind)) for a in frame.scene.actors]).encode())
     if table is None:
-        table = np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
-                         dtype=np.float64)
+        table = actor_table(frame)
+    if table is None:
+        raise ValueError("actor fields that are not floats")  # the caller hashes the frame's repr instead
     h.update(table.tobytes())
     h.update(repr([(g.id, str(g.kind), g.x, g.y, g.heading, str(g.state)) for g in frame.scene.stop_signals])
              .encode())
