@@ -944,19 +944,14 @@ _PAIRS: Final = [np.triu_indices(k, 1) for k in range(64)]
 
 
 def _corners(P: FloatArray) -> list[bool]:
-    """`_is_corner` for every point of P at once (False at both ends): the same cross products, in numpy."""
+    """Whether the path turns at each point of P (the directions to and from it differ: a non-zero cross
+    product of the two steps); False at both ends."""
     out = [False] * P.shape[0]
     if P.shape[0] >= 3:
         d = np.diff(P, axis=0)
         cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
         out[1:-1] = (cross != 0.0).tolist()
     return out
-
-
-def _is_corner(P: FloatArray, k: int) -> bool:
-    """Whether the path turns at P[k] (the directions to and from it differ)."""
-    a, b, c = P[k - 1], P[k], P[k + 1]
-    return bool((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) != 0.0)
 
 
 # --------------------------------------------------------------------------------------------------------
