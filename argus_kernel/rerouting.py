@@ -343,8 +343,8 @@ def _mark_boxes(flat: BoolArray, n: int, x0: float, y0: float, cell: float, T: F
 def _boundary_pieces(boundaries: Sequence[npt.ArrayLike], r: float) -> FloatArray:
     """`_boundary_table`, memoised on the exact content of the polylines (their float64 bytes) and ``r``:
     road boundaries usually stay the same arrays from frame to frame (a map, a simulator's lane shapes), so
-    the table is built once (a pure function, so the memo cannot change a result; bounded to
-    `_PIECE_CACHE` tables per process; read-only)."""
+    the table is built once (a pure function, so the memo cannot change a result; at most 16 tables per
+    process, `_cached_table`; read-only)."""
     key = []
     for b in boundaries:
         p = np.asarray(b)
