@@ -6,7 +6,11 @@ everything else (`TranslationError`), so the proofs are about the code that runs
 
 Subset: `name = e`, `self.attr = e`, `xs[i] = e`, `x += e`, `if/elif/else`, `return e`, `pass`, docstrings;
 expressions: int/bool constants, names, `self.attr`, `arg.attr`, `xs[i]`, `+ - *` (and `[c] * n` with a
-concrete n), unary `-`/`not`, `and`/`or`, single comparisons, `a if c else b`.
+concrete n), unary `-`/`not`, `and`/`or`, single comparisons (`is`/`is not` between booleans and enum
+constants, which the proofs encode as booleans), `a if c else b`. Calls (as expressions or statements) and
+attribute reads that are not state are accepted only when the caller names them in `calls`: the callee is
+then executed by the caller's own callback (e.g. `self.gate.step(flags)` by the gate's translation), with
+the path condition, so a composed proof is built from translations of every piece and nothing else.
 
 Semantics: every assignment is guarded by the path condition `alive`, so both branches of an `if` run in
 sequence and each sees the other's writes only under a false guard; a `return` records (guard, value)
@@ -27,7 +31,7 @@ from typing import Any
 
 import z3
 
-__all__ = ["Obligation", "Translation", "TranslationError", "method_source", "translate"]
+__all__ = ["Call", "Obligation", "Translation", "TranslationError", "merge_state", "method_source", "translate"]
 
 
 class TranslationError(Exception):
@@ -59,6 +63,25 @@ class _Ref:
     """A local alias of a list held in `self` (e.g. `bc = self._bc`)."""
 
     attr: str
+
+
+Call = Callable[[list[Any], Any, "_Executor"], Any]
+"""A callee's executor: (evaluated arguments, path condition, the calling executor) → returned term."""
+
+
+def merge_state(guard: Any, new: dict[str, Any], old: dict[str, Any]) -> dict[str, Any]:
+    """``new`` where ``guard`` holds, else ``old``, slot by slot (lists element-wise): the state after a
+    call that happens only on some paths."""
+    out: dict[str, Any] = {}
+    for k, o in old.items():
+        n = new[k]
+        if isinstance(o, list):
+            out[k] = [_merge(guard, a, b) for a, b in zip(n, o, strict=True)]
+        elif isinstance(o, int) and not isinstance(o, bool) and n is o:
+            out[k] = o
+        else:
+            out[k] = _merge(guard, n, o)
+    return out
 
 
 def method_source(func: Callable[..., Any]) -> str:
@@ -106,7 +129,9 @@ def _merge(guard: Any, new: Any, old: Any) -> Any:
 
 
 class _Executor:
-    def __init__(self, state: dict[str, Any], args: dict[str, Any], consts: dict[str, Any]) -> None:
+    def __init__(self, state: dict[str, Any], args: dict[str, Any], consts: dict[str, Any],
+                 calls: dict[str, Call] | None = None) -> None:
+        self.calls = dict(calls or {})
         self.state = {k: (list(v) if isinstance(v, list) else v) for k, v in state.items()}
         self.env: dict[str, Any] = dict(args)
         self.consts = consts
@@ -139,6 +164,9 @@ class _Executor:
                 self.reads.add(node.attr)
                 v = self.state[node.attr]
                 return _Ref(node.attr) if isinstance(v, list) else v
+            key = ast.unparse(node)
+            if key in self.calls:  # a property the caller executes (e.g. self.gate.control)
+                return self.calls[key]([], alive, self)
             obj = self.expr(base, alive)
             if isinstance(obj, dict) and node.attr in obj:
                 return obj[node.attr]
@@ -181,6 +209,11 @@ class _Executor:
             a = self.expr(node.left, alive)
             b = self.expr(node.comparators[0], alive)
             op = node.ops[0]
+            if isinstance(op, ast.Is | ast.IsNot):
+                if not (z3.is_bool(_lift(a)) and z3.is_bool(_lift(b))):
+                    raise TranslationError(f"line {node.lineno}: `is` only between booleans / enum constants")
+                eq = _lift(a) == _lift(b)
+                return eq if isinstance(op, ast.Is) else z3.Not(eq)
             if isinstance(op, ast.Eq | ast.NotEq) and (z3.is_bool(_lift(a)) and z3.is_bool(_lift(b))):
                 eq = _lift(a) == _lift(b)
                 return eq if isinstance(op, ast.Eq) else z3.Not(eq)
@@ -199,6 +232,11 @@ class _Executor:
             return _merge(cond, self.expr(node.body, alive), self.expr(node.orelse, alive))
         if isinstance(node, ast.List):
             return [self.expr(e, alive) for e in node.elts]
+        if isinstance(node, ast.Call):
+            key = ast.unparse(node.func)
+            if key not in self.calls or node.keywords:
+                raise TranslationError(f"line {node.lineno}: call of {key!r} not supported")
+            return self.calls[key]([self.expr(a, alive) for a in node.args], alive, self)
         raise TranslationError(f"line {node.lineno}: expression {type(node).__name__} not supported")
 
     def _list(self, v: Any, node: ast.AST) -> list[Any]:
@@ -264,6 +302,9 @@ class _Executor:
             return alive  # docstring
         if isinstance(st, ast.Pass):
             return alive
+        if isinstance(st, ast.Expr) and isinstance(st.value, ast.Call):
+            self.expr(st.value, alive)  # a call for its effect (the callee's callback applies it)
+            return alive
         if isinstance(st, ast.Assign):
             if len(st.targets) != 1:
                 raise TranslationError(f"line {st.lineno}: multiple assignment targets not supported")
@@ -298,12 +339,15 @@ def translate(
     consts: dict[str, Any],
     *,
     must_return: bool,
+    calls: dict[str, Call] | None = None,
 ) -> Translation:
     """Symbolically execute the method or function in `source` (first `def`) on `state` and `args`.
 
     `state` maps attribute names of `self` to z3 terms, Python ints (concrete parameters) or lists of terms;
     `args` maps the parameters after `self` to terms or to dicts of attribute terms; `consts` maps global
-    names (e.g. `_ADS`) to terms.
+    names (e.g. `_ADS`) to terms (or to dicts, for `Enum.MEMBER`); `calls` maps the source text of a callee
+    (`"self.gate.step"`, `"plan"`) or of a computed attribute to a callback `(args, alive, executor)` that
+    executes it (module docstring).
     """
     tree = ast.parse(source)
     fn = next((n for n in tree.body if isinstance(n, ast.FunctionDef)), None)
@@ -313,7 +357,7 @@ def translate(
     params = names[1:] if names and names[0] == "self" else names
     if set(params) != set(args):
         raise TranslationError(f"arguments {names} do not match {sorted(args)} (plus an optional self)")
-    ex = _Executor(state, args, consts)
+    ex = _Executor(state, args, consts, calls)
     alive_end = ex.block(fn.body, z3.BoolVal(True))
     obligations = list(ex.obligations)
     if must_return:
