@@ -16,7 +16,7 @@ from typing import Any
 __all__ = ["BENCHMARKS", "main"]
 
 #: The shipped benchmarks (modules of the `benchmarks` package), in `bench all` order.
-BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel")
+BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel", "switch")
 
 
 def _progress(quiet: bool) -> Any:
@@ -85,6 +85,8 @@ def _verify(args: argparse.Namespace) -> int:
         for res in results:
             rows.append((res.id, res.status, res.expected, f"{res.seconds:6.2f} s", res.statement))
             rows.append(("", "", "", "", f"bound: {res.bound}"))
+            if args.assumptions:
+                rows += [("", "", "", "", f"assumes: {a}") for a in res.assumptions]
             if "worst_step_ms" in res.measurements:
                 m = res.measurements
                 rows.append(("", "", "", "", f"measured on {m['machine']}: worst step {m['worst_step_ms']:.3f} ms "
@@ -192,11 +194,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
     parser.add_argument("--version", action="version", version=f"argus-kernel {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    v = sub.add_parser("verify", help="prove / check every formal claim (G1–G9, …) and print the results")
+    v = sub.add_parser("verify", help="prove / check every formal claim (G0–G9, …) and print the results")
     v.add_argument("--json", action="store_true", help="print a JSON list of claim records")
     v.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     v.add_argument("--claim", nargs="+", metavar="ID",
                    help="run only these claims: ids (G9, F-c.envelope) or families (F-c); F-d also runs G1")
+    v.add_argument("--assumptions", action="store_true",
+                   help="also list every claim's assumptions and what it does not cover")
     v.set_defaults(func=_verify)
     r = sub.add_parser("replay", help="re-execute an audit log and check it is bit-identical and untampered")
     r.add_argument("log", help="the JSON Lines audit log written with ArgusKernel(audit_path=...)")

@@ -43,7 +43,7 @@ _T = TypeVar("_T")
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
 _BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
                                  "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict",
-                                 "envelope_enabled")
+                                 "envelope_enabled", "composed_safety")
 IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
 """Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
 
@@ -132,7 +132,8 @@ _PAPER_IDM = "paper §Hazard Mitigator 'Leading Actor Augmentation' and §Intell
 class KernelConfig:
     """All kernel parameters (SPEC §1). Frozen; constructing an invalid one raises ``ConfigError``.
 
-    Defaults are the paper's values (``KernelConfig.paper()``); ``KernelConfig.argus_release()`` is the
+    Defaults are the paper's values plus revision 2's composed safety (``KernelConfig.paper()`` is the
+    paper exactly); ``KernelConfig.argus_release()`` is the
     public Argus v1.0 release's choice (SPEC §7). Each field's unit, range and source: ``FIELD_DOCS``.
     Float fields accept ints and store floats, so equal configurations have equal ``digest()``.
     """
@@ -331,6 +332,24 @@ class KernelConfig:
         source="SPEC §5 F-c (raw IDM is not safe: the dispatched speed is min(IDM, envelope)); argus_kernel",
         doc="Clamp the mitigator's speed by the verified braking envelope (argus_kernel/envelope.py).",
     )
+    composed_safety: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="docs/specification.md §2 step 3a and G0 (revision 2); False in the paper and release presets",
+        doc="Simplex switching: a frame on which the ADS's speed command exceeds the braking envelope of some "
+        "leader along its path, or on which an assumption monitor fires, is imminent: the mitigator drives "
+        "from that frame on (whatever the l-of-M buffers say) and control returns only into the safe set.",
+    )
+    assumption_accel_tolerance: float = _param(
+        1.0, unit="m/s²", rng=FieldRange("float", 0.0, 20.0),
+        source=f"{_SRC_CHOICE} (measurement noise allowance of the assumption monitors)",
+        doc="Allowance of the assumption monitors (argus_kernel/assumptions.py) on observed accelerations "
+        "(ego tracking, leader braking): smaller violations are not detected.",
+    )
+    assumption_position_tolerance: float = _param(
+        0.05, unit="m", rng=FieldRange("float", 0.0, 5.0),
+        source=f"{_SRC_CHOICE} (localisation noise allowance of the frame-period monitor)",
+        doc="Allowance of the frame-period monitor on the ego's displacement over one frame.",
+    )
     mitigator_rerouting: bool = _param(
         True, unit="-", admissible="True | False",
         source="paper RQ4 ablation (Waypoint Rerouting step); argus_kernel choice (a switch for ablations)",
@@ -448,14 +467,16 @@ class KernelConfig:
 
     @classmethod
     def paper(cls) -> KernelConfig:
-        """The paper's parameters; equal to ``KernelConfig()``."""
-        return cls()
+        """The paper's parameters: ``KernelConfig()`` without revision 2's composed-safety switching (the
+        paper has none)."""
+        return cls(composed_safety=False)
 
     @classmethod
     def argus_release(cls) -> KernelConfig:
         """The public Argus v1.0 release's choices (SPEC §7): l = 3, N = 200, H = 40, 1.01 s collision window,
         IDM a = 24, b = 8.7, per-kind (s0, T); M = 5 and R = 20 as in the paper."""
         return cls(
+            composed_safety=False,
             l=3,
             N=200,
             horizon=40,

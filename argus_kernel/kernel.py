@@ -7,9 +7,16 @@ is needed to audit and replay the frame.
 
 Fail-safe (SPEC §6): in the default mode `step` never raises. A frame with input errors is recorded with
 the reasons in `record["input_errors"]`, the gate is fed hazard flags, and the mitigator's most
-conservative action is dispatched: a straight stop trajectory along the ego's heading, braking at
-`ref_max_brake` (no rerouting on data known to be wrong). With `strict=True` the kernel raises
+conservative action is dispatched: a straight stop trajectory along the ego's heading with speed command
+`dispatch.STOP_COMMAND` = 0 (no rerouting on data known to be wrong). With `strict=True` the kernel raises
 `InputError` naming the fields instead.
+Composed safety (docs/specification.md §2 step 3a, G0; with `KernelConfig.composed_safety`): before the
+gate step, the kernel finds the leaders along the ADS's path and sets the `imminent` flag when the ADS's
+speed command (`dispatch.ads_command`) exceeds the braking envelope of one of them
+(`dispatch.switching_condition`), or when an assumption monitor (`argus_kernel.assumptions`) fires. The
+gate then hands the frame to the mitigator at once (G9) and hands control back only on a frame whose ADS
+command is inside every envelope. Which trajectory goes out is decided by `ArgusKernel._dispatch`, which
+`proofs/g0_proofs.py` translates together with the gate step to prove G0.
 Timings are measured for the record only; no decision reads the clock.
 """
 
@@ -18,17 +25,28 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from collections.abc import Callable
 from types import TracebackType
 from typing import Any
 
 import numpy as np
 
+from argus_kernel.assumptions import Observation, check
 from argus_kernel.audit import AuditLog
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
-from argus_kernel.envelope import phi_safe
+from argus_kernel.dispatch import (
+    FROM_ADS,
+    FROM_PLAN,
+    FROM_STOP,
+    SOURCE_NAMES,
+    STOP_COMMAND,
+    ads_command,
+    switching_condition,
+)
+from argus_kernel.envelope import envelope_speed, phi_safe
 from argus_kernel.gate import TakeoverGate
-from argus_kernel.leaders import find_leaders
+from argus_kernel.leaders import corridor_gap_bound, find_leaders
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor, recovery_flags
 from argus_kernel.scene import (
@@ -162,6 +180,11 @@ def frame_input_errors(frame: object, last_t: int | None, max_speed: float = mat
     return errors
 
 
+def _speed_list(traj: Trajectory) -> list[float] | float:
+    """A trajectory's speeds for `dispatch.ads_command`: its scalar speed as it is, else the list."""
+    return traj.speed if isinstance(traj.speed, float) else traj.speeds().tolist()
+
+
 class ArgusKernel:
     """The runtime safety kernel (SPEC §1): `step(frame) -> Decision`, `reset()`, `close()`."""
 
@@ -174,6 +197,8 @@ class ArgusKernel:
         self.mitigator = HazardMitigator(self.config)
         self._last_t: int | None = None
         self._first = True
+        self._obs: Observation | None = None  # the assumption monitors' memory (previous frame)
+        self._cmd_before: float | None = None  # the command dispatched two frames ago
         self._log = AuditLog(audit_path, self.config) if audit_path is not None else None
 
     # -- lifecycle ----------------------------------------------------------------------------------------
@@ -183,6 +208,8 @@ class ArgusKernel:
         self.monitor.reset()
         self._last_t = None
         self._first = True
+        self._obs = None
+        self._cmd_before = None
         if self._log is not None:
             self._log.mark_reset()
 
@@ -199,19 +226,78 @@ class ArgusKernel:
 
     # -- one frame ----------------------------------------------------------------------------------------
     def _stop_trajectory(self, frame: Frame) -> Trajectory:
+        """The fail-safe stop: straight along the ego's heading, speed command `STOP_COMMAND` (0, inside
+        every envelope)."""
         ego = frame.ego
         ok = all(math.isfinite(q) for q in (ego.x, ego.y, ego.heading))
         x, y, h = (ego.x, ego.y, ego.heading) if ok else (0.0, 0.0, 0.0)
-        v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
-        v = min(v, self.config.max_speed)
-        speed = max(0.0, v - self.config.dt * self.config.ref_max_brake)
-        return Trajectory([(x + k * math.cos(h), y + k * math.sin(h)) for k in (1.0, 2.0, 3.0)], speed)
+        return Trajectory([(x + k * math.cos(h), y + k * math.sin(h)) for k in (1.0, 2.0, 3.0)], STOP_COMMAND)
+
+    def _dispatch(self, flags: HazardFlags, input_errors: bool, plan: Callable[[], bool]) -> int:
+        """Translated (proofs/g0_proofs.py, G0): step the gate with this frame's flags, then choose what goes
+        out: the stop on input errors (nothing measured can be trusted; its command 0 is inside every
+        envelope), the ADS's trajectory when the gate's output for this frame is ADS, else the mitigator's
+        plan (``plan()`` runs the mitigator; False: no usable plan), else the stop."""
+        control = self.gate.step(flags)
+        if input_errors:
+            return FROM_STOP
+        if control is Control.ADS:
+            return FROM_ADS
+        if plan():
+            return FROM_PLAN
+        return FROM_STOP
+
+    def _composed(self, frame: Frame, result: Any, table: np.ndarray | None) -> tuple[bool, dict[str, Any]]:
+        """The switching condition of SPEC §2 step 3a for this frame: (does the ADS's command exceed the
+        envelope of some longitudinal leader along its path, the record of the check). Longitudinal: every
+        leader of `find_leaders` except a predicted collider that crosses or comes head-on and is not in the
+        corridor now (`Leader.along`); those are G0's exclusions, handled by the monitor's flags and the
+        l-of-M gate as in the paper (braking at once for a flickering crossing prediction stops the ego in
+        the crossing actor's way).
+
+        A screen first, exact and cheaper than `find_leaders`: with no predicted collider and no active
+        stop signal, every leader is a corridor vehicle or a static obstacle, whose net gap is at least
+        `leaders.corridor_gap_bound`; the envelope only grows with the gap and the leader's speed, so when
+        the envelope at the least bound (leader at rest) exceeds the command by more than rounding, no
+        leader can switch (tested against the full search in tests/test_g0.py)."""
+        cfg = self.config
+        ego = frame.ego
+        command = ads_command(_speed_list(frame.ads))
+        if not frame.scene.actors and not result.active_signals:
+            return False, {"ads_command": command, "envelope": None, "binding": None, "screened": True,
+                           "switch": False}
+        if not result.colliders and not result.active_signals and math.isfinite(command) and table is not None \
+                and table.shape[0] == len(frame.scene.actors):
+            least = corridor_gap_bound(ego, [[ego.x, ego.y], *frame.ads.waypoints.tolist()], table.tolist())
+            env = envelope_speed(ego.speed, least, 0.0, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                                 B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)
+            if env > command + 1e-6 * (1.0 + command):
+                return False, {"ads_command": command, "envelope": None, "binding": None, "screened": True,
+                               "switch": False}
+        path = np.vstack([[ego.x, ego.y], frame.ads.waypoints])
+        leaders = find_leaders(ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
+                               result.active_signals, None, stop_region_size=cfg.stop_region_size,
+                               clear_side_colliders=cfg.mitigator_clear_side_colliders)
+        env_min: float | None = None
+        binding: int | str | None = None
+        switch = False
+        leaders = [lead for lead in leaders if lead.along]  # G0's leaders: crossing colliders go via the gate
+        for lead in leaders:
+            env = envelope_speed(ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                                 B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)
+            if switching_condition(command, env):
+                switch = True
+            if env_min is None or env < env_min:
+                env_min, binding = env, lead.id
+        return switch, {"ads_command": command, "envelope": env_min, "binding": binding, "screened": False,
+                        "leaders": len(leaders), "switch": switch}
 
     def step(self, frame: Frame) -> Decision:
         """Evaluate, gate and dispatch one frame (see the module docstring)."""
         t_start = time.perf_counter_ns()
+        cfg = self.config
         table = actor_table(frame) if isinstance(frame, Frame) else None
-        errors = frame_input_errors(frame, self._last_t, self.config.max_speed, table)
+        errors = frame_input_errors(frame, self._last_t, cfg.max_speed, table)
         if errors and self.strict:
             raise InputError(errors)
         if not isinstance(frame, Frame):  # nothing of it is usable
@@ -227,56 +313,133 @@ class ArgusKernel:
             except Exception as err:  # fail-safe: the kernel must not raise in the default mode
                 errors.append(f"monitor: {type(err).__name__}: {err}")
         timings["monitor_ms"] = (time.perf_counter_ns() - t0) / 1e6
-        hazardous = HazardFlags(collision=True, signal=True, stall=False)
+        hazardous = HazardFlags(collision=True, signal=True, stall=False, imminent=cfg.composed_safety)
         flags = hazardous if errors or result is None else result.flags
-        if result is not None and not errors and self.config.recovery_strict \
-                and self.gate.control is Control.MITIGATOR:
-            flags = recovery_flags(frame, result, self.config)
+        if result is not None and not errors and cfg.recovery_strict and self.gate.control is Control.MITIGATOR:
+            flags = recovery_flags(frame, result, cfg)
             if flags != result.flags:
                 reasons.append("recovery_strict: the ADS trajectory is not yet safe to return to")
-        t0 = time.perf_counter_ns()
-        gate_control = self.gate.step(flags)
-        timings["gate_ms"] = (time.perf_counter_ns() - t0) / 1e6
-        controller = gate_control
-        if errors:
-            controller = Control.MITIGATOR
-            reasons.append("input errors: the mitigator drives (SPEC §6)")
-        plan_json: dict[str, Any] | None = None
-        if controller is Control.MITIGATOR:
+        composed: dict[str, Any] | None = None
+        assumptions: list[dict[str, str]] = []
+        vehicles: tuple[tuple[int | str, float], ...] = ()
+        if cfg.composed_safety and not errors and result is not None:
             t0 = time.perf_counter_ns()
-            planned: Trajectory | None = None
-            if errors:
-                reasons.append("input errors: conservative stop trajectory, no rerouting on bad data")
-            elif result is not None:
+            try:
+                if self.gate.control is Control.MITIGATOR and (flags.collision or flags.signal or flags.stall):
+                    # the gate keeps the mitigator in control and restarts Br whatever imminent says
+                    # (SPEC §2 step 2; the G0 premise says exactly this): the leader search can wait
+                    switch, composed = False, {"skipped": "another hazard flag holds the mitigator in control"}
+                else:
+                    switch, composed = self._composed(frame, result, table)
+                vehicles = tuple((a.id, a.speed) for a in frame.scene.actors if a.kind is ActorKind.VEHICLE)
+                assumptions = self._assumptions(frame, vehicles)
+            except Exception as err:  # fail closed: a check that cannot be made counts as imminent
+                switch, composed = True, {"error": f"{type(err).__name__}: {err}"}
+            if switch or assumptions:
+                flags = HazardFlags(flags.collision, flags.signal, flags.stall, True)
+                reasons.append("imminent: " + ("the ADS's command exceeds a leader's braking envelope"
+                                               if switch else "an assumption of G0 is violated"))
+            timings["composed_ms"] = (time.perf_counter_ns() - t0) / 1e6
+        control_before = self.gate.control
+        planned: Trajectory | None = None
+        plan_json: dict[str, Any] | None = None
+        plan_leaders: tuple[Any, ...] = ()
+
+        def plan() -> bool:
+            nonlocal planned, plan_json, plan_leaders
+            t1 = time.perf_counter_ns()
+            if result is not None:
                 try:
-                    plan = self.mitigator.plan(frame, result)
-                    if not plan.trajectory.problems():
-                        planned = plan.trajectory
-                        plan_json = plan.to_json()
+                    made = self.mitigator.plan(frame, result)
+                    if not made.trajectory.problems():
+                        planned, plan_json, plan_leaders = made.trajectory, made.to_json(), made.leaders
                     else:
                         reasons.append("mitigator trajectory unusable: stop trajectory")
                 except Exception as err:
                     errors.append(f"mitigator: {type(err).__name__}: {err}")
                     reasons.append("mitigator failed: stop trajectory")
-            trajectory = planned if planned is not None else self._stop_trajectory(frame)
-            timings["mitigator_ms"] = (time.perf_counter_ns() - t0) / 1e6
-            if gate_control is Control.MITIGATOR:
-                reasons.append("takeover gate: mitigator in control")
-        else:
+            timings["mitigator_ms"] = (time.perf_counter_ns() - t1) / 1e6
+            return planned is not None
+
+        input_errors = bool(errors)
+        if input_errors:
+            reasons.append("input errors: the mitigator drives (SPEC §6)")
+            reasons.append("input errors: conservative stop trajectory, no rerouting on bad data")
+        t0 = time.perf_counter_ns()
+        source = self._dispatch(flags, input_errors, plan)
+        timings["gate_ms"] = (time.perf_counter_ns() - t0) / 1e6 - timings.get("mitigator_ms", 0.0)
+        gate_control = self.gate.control
+        controller = Control.ADS if source == FROM_ADS else Control.MITIGATOR
+        if gate_control is Control.MITIGATOR:
+            reasons.append("takeover gate: mitigator in control")
+        if source == FROM_ADS:
             trajectory = frame.ads
+        elif source == FROM_PLAN and planned is not None:
+            trajectory = planned
+        else:
+            trajectory = self._stop_trajectory(frame)
         if isinstance(frame.t, int):
             self._last_t = frame.t if self._last_t is None or not errors else max(self._last_t + 1, frame.t)
+        self._remember(frame, errors, trajectory, vehicles)
         collision_frame = result.collision_frame if result is not None else None
         record = self._record(frame, errors, flags, collision_frame, controller, trajectory, reasons, result,
                               plan_json, table)
+        record["source"] = SOURCE_NAMES[source]
+        if cfg.composed_safety:
+            record["composed_safety"] = composed
+            record["assumptions"] = assumptions
+            if controller is not control_before and not errors and result is not None:
+                record["phi_safe"] = self._phi_record(frame, result, controller, plan_leaders)
         timings["step_ms"] = (time.perf_counter_ns() - t_start) / 1e6
-        budget = self.config.frame_budget_ms
         record["timings"] = timings
-        record["overrun"] = timings["step_ms"] > budget
+        record["overrun"] = timings["step_ms"] > cfg.frame_budget_ms
         if self._log is not None:
             self._log.append(record)
         self._first = False
         return Decision(controller, trajectory, flags, collision_frame, record)
+
+    # -- assumption monitors and the safe set in the record ----------------------------------------------
+    def _assumptions(self, frame: Frame, vehicles: tuple[tuple[int | str, float], ...]) -> list[dict[str, str]]:
+        """The assumption monitors (`argus_kernel.assumptions.check`) for the transition into this frame;
+        ``vehicles``: this frame's (id, speed) of every vehicle (any of them can become a leader)."""
+        cfg = self.config
+        ego = frame.ego
+        now = Observation(frame.t, ego.x, ego.y, ego.speed, None, vehicles)
+        return check(self._obs, self._cmd_before, now, dict(vehicles), dt=cfg.dt, a_max=cfg.envelope_a_max,
+                     b_ego=cfg.envelope_b_ego, B_lead=cfg.envelope_B_lead, tol=cfg.assumption_accel_tolerance,
+                     pos_tol=cfg.assumption_position_tolerance)
+
+    def _remember(self, frame: Frame, errors: list[str], trajectory: Trajectory,
+                  vehicles: tuple[tuple[int | str, float], ...]) -> None:
+        """Keep what the next frame's assumption monitors compare with; nothing after a bad frame."""
+        if errors or not self.config.composed_safety:
+            self._obs, self._cmd_before = None, None
+            return
+        command = ads_command(_speed_list(trajectory))
+        ego = frame.ego
+        self._cmd_before = self._obs.command if self._obs is not None else None
+        self._obs = Observation(frame.t, ego.x, ego.y, ego.speed, command, vehicles)
+
+    def _phi_record(self, frame: Frame, result: Any, controller: Control,
+                    plan_leaders: tuple[Any, ...]) -> dict[str, Any]:
+        """Φ_safe at a takeover (for the mitigator's leaders) or a hand-back (for the ADS's leaders): G0's
+        premise, for an integrator to check in the field (SPEC §2 G0)."""
+        cfg = self.config
+        ego = frame.ego
+        if controller is Control.MITIGATOR:
+            leaders = list(plan_leaders)
+            event = "takeover"
+        else:
+            path = np.vstack([[ego.x, ego.y], frame.ads.waypoints])
+            leaders = find_leaders(ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
+                                   result.active_signals,
+                                   None, stop_region_size=cfg.stop_region_size,
+                                   clear_side_colliders=cfg.mitigator_clear_side_colliders)
+            event = "hand-back"
+        outside = [str(lead.id) for lead in leaders
+                   if not phi_safe(ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                                   B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)]
+        return {"event": event, "leaders": len(leaders), "holds": not outside, "outside": outside}
 
     def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
                 controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
@@ -290,7 +453,8 @@ class ArgusKernel:
             "t": frame.t,
             "input_digest": digest,
             "input_errors": errors,
-            "flags": {"collision": flags.collision, "signal": flags.signal, "stall": flags.stall},
+            "flags": {"collision": flags.collision, "signal": flags.signal, "stall": flags.stall,
+                      "imminent": flags.imminent},
             "collision_frame": collision_frame,
             "controller": controller.name,
             "gate": self.gate.snapshot().to_json(),

@@ -21,6 +21,7 @@ half length and the leader's half extent along the path; never below 0) and its 
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -28,7 +29,7 @@ import numpy as np
 
 from argus_kernel.scene import Actor, ActorKind, EgoState, StopSignal
 
-__all__ = ["Leader", "PathFrame", "find_leaders"]
+__all__ = ["Leader", "PathFrame", "corridor_gap_bound", "find_leaders"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,10 @@ class Leader:
     gap: float  # net gap along the path (m), ≥ 0
     speed: float  # leader speed along the path (m/s), ≥ 0
     reason: str  # "corridor" | "collider" | "signal" | "blockage"
+    #: False for a predicted collider that crosses or comes head-on (heading ≥ 60° off the path) and is not
+    #: in the corridor now: braking for it is the monitor's and the gate's business, not a longitudinal
+    #: leader's (the composed-safety switch and G0 are about longitudinal leaders)
+    along: bool = True
 
 
 class PathFrame:
@@ -117,10 +122,14 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
         xs = np.array([a.x for a in actors])
         ys = np.array([a.y for a in actors])
         s, lat, ph = frame.project(xs, ys)
-        # an actor farther from the path than half the ego width plus its half diagonal (≥ its half extent
-        # across the path, `_extent_along`) is outside the corridor; unless it is a collider it leads nothing
-        reach = np.array([0.5 * math.hypot(a.length, a.width) for a in actors]) * (1.0 + 1e-9) + half_w + 1e-9
-        maybe = (lat <= reach).tolist()
+        # an actor farther from the path than half the ego width plus its half extent across the path
+        # (`_extent_along` at rel + π/2, here vectorised with a 1e-9 allowance for rounding, so the screen
+        # only drops actors the exact test below would put outside the corridor) leads nothing, unless it
+        # is a collider
+        size = np.array([(a.length, a.width, a.heading) for a in actors])
+        rel_np = size[:, 2] - ph
+        across_np = 0.5 * (np.abs(np.sin(rel_np)) * size[:, 0] + np.abs(np.cos(rel_np)) * size[:, 1])
+        maybe = (lat <= (across_np + half_w) * (1.0 + 1e-9) + 1e-9).tolist()
         s_l, lat_l, ph_l = s.tolist(), lat.tolist(), ph.tolist()
         nearest_vehicle: Leader | None = None
         for j, a in enumerate(actors):
@@ -139,7 +148,8 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
             if a.id in collider_set and not (kind == "static" and not in_corridor):
                 if sj + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
-                leaders.append(Leader(a.id, kind, gap, speed, "collider"))
+                leaders.append(Leader(a.id, kind, gap, speed, "collider",
+                                      kind == "static" or in_corridor or math.cos(rel) > 0.5))
             elif in_corridor and kind == "static":
                 leaders.append(Leader(a.id, kind, gap, 0.0, "corridor"))
             elif in_corridor and (nearest_vehicle is None or gap < nearest_vehicle.gap):
@@ -158,3 +168,62 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
         s, _, _ = frame.project(np.array([blockage[0]]), np.array([blockage[1]]))
         leaders.append(Leader("blockage", "blockage", max(0.0, float(s[0]) - half_l), 0.0, "blockage"))
     return leaders
+
+
+def corridor_gap_bound(ego: EgoState, path: list[list[float]], actors: list[list[float]]) -> float:
+    """A lower bound on the net gap of every leader `find_leaders` can find along ``path`` other than a
+    predicted collider or a stop line (a corridor vehicle or a static obstacle); ``actors``: rows (x, y,
+    heading, speed, length, width). +inf without actors. A screen that needs no projection
+    (docs/kernel.md "composed safety"); standard library only, as it runs every frame on few points.
+
+    Per actor the larger of two bounds: (1) the arc length to its projection is at least its distance from
+    the ego minus its distance from the path, which a corridor leader keeps within half the ego width plus
+    its half diagonal; (2) an actor outside the path's bounding box (in the ego's frame, with a stub behind
+    the first point, where `find_leaders` still counts an actor as ahead), widened by half the ego width
+    plus an upper bound of its extent across the path (Lipschitz in the angle between its heading and the
+    path's headings), is farther from the path than the corridor allows, unless it projects beyond the
+    path's end, at an arc length ≥ the path's length. Rounding: every bound is loosened by 1e-9 (relative
+    and absolute), so the screen errs towards the full search."""
+    half_l, half_w = 0.5 * ego.length, 0.5 * ego.width
+    ex, ey = ego.x, ego.y
+    c, s = math.cos(ego.heading), math.sin(ego.heading)
+    local = [((x - ex) * c + (y - ey) * s, -(x - ex) * s + (y - ey) * c) for x, y in path]
+    headings: list[float] = []
+    total = 0.0
+    first: tuple[float, float] | None = None
+    for (x0, y0), (x1, y1) in itertools.pairwise(local):
+        d = math.hypot(x1 - x0, y1 - y0)
+        if d > 1e-9:
+            total += d
+            headings.append(math.atan2(y1 - y0, x1 - x0))
+            if first is None:
+                first = ((x1 - x0) / d, (y1 - y0) / d)
+    box: tuple[float, float, float, float] | None = None
+    h_mid = spread = 0.0
+    if first is not None:
+        h_lo = h_hi = headings[0]
+        prev = headings[0]
+        for h in headings[1:]:  # unwrap, so the spread is the angle actually swept
+            h = prev + math.remainder(h - prev, 2.0 * math.pi)
+            prev = h
+            h_lo, h_hi = min(h_lo, h), max(h_hi, h)
+        h_mid, spread = 0.5 * (h_lo + h_hi), 0.5 * (h_hi - h_lo)
+        stub = max(0.5 * math.hypot(row[4], row[5]) for row in actors) if actors else 0.0
+        xs = [p[0] for p in local] + [local[0][0] - stub * first[0]]
+        ys = [p[1] for p in local] + [local[0][1] - stub * first[1]]
+        box = (min(xs), max(xs), min(ys), max(ys))
+    least = math.inf
+    for x, y, heading, _speed, length, width in actors:
+        half_diag = 0.5 * math.hypot(length, width)
+        dx, dy = x - ex, y - ey
+        bound = math.hypot(dx, dy) - (half_diag * (1.0 + 1e-9) + half_w + 1e-9) - half_l - half_diag
+        if box is not None and bound < least:
+            rel = heading - ego.heading - h_mid
+            across = min(half_diag, 0.5 * (abs(math.sin(rel)) * length + abs(math.cos(rel)) * width)
+                         + half_diag * spread)
+            widen = (half_w + across) * (1.0 + 1e-9) + 1e-9
+            ax, ay = dx * c + dy * s, -dx * s + dy * c
+            if ax < box[0] - widen or ax > box[1] + widen or ay < box[2] - widen or ay > box[3] + widen:
+                bound = max(bound, total * (1.0 - 1e-9) - half_l - half_diag)
+        least = min(least, bound)
+    return max(least - 1e-9, 0.0) if least != math.inf else math.inf

@@ -40,6 +40,7 @@ from typing import Any
 import z3
 
 from argus_kernel import envelope as envelope_module
+from argus_kernel.config import IDM_GAP_KINDS, KernelConfig
 from argus_kernel.dynamics import MATH, Ops, step_distance
 from argus_kernel.envelope import EnvelopeParams, actuator_acceleration, restart_gap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
@@ -72,15 +73,34 @@ __all__ = [
 
 Progress = Callable[[str], None] | None
 
-IDM_PAPER: dict[str, float] = {"s0": 4.0, "T": 0.25, "a": 11.0, "b": 20.0, "delta": 4.0}
-"""Paper IDM parameters (SPEC §4)."""
-ENVELOPE = EnvelopeParams()
-"""dt = 0.05 s, b_ego = b_phys = B_lead = 8 m/s², a_max = 4 m/s², margin = 0.5 m."""
-EPS = 0.1
-"""ε of SPEC §3 (stall: speed < ε)."""
+_PAPER_CFG = KernelConfig.paper()
+_SHIPPED_CFG = KernelConfig()
+
+
+def idm_params(cfg: KernelConfig, kind: str = "vehicle") -> dict[str, float]:
+    """The IDM parameters the mitigator uses behind a leader of ``kind`` under ``cfg`` (SPEC §4, §7:
+    `KernelConfig.idm_gap_for`), as the proofs take them: read from the configuration, never restated."""
+    s0, T = cfg.idm_gap_for(kind)
+    return {"s0": s0, "T": T, "a": cfg.idm_a, "b": cfg.idm_b, "delta": float(cfg.idm_delta)}
+
+
+def envelope_params(cfg: KernelConfig) -> EnvelopeParams:
+    """The envelope's bounds under ``cfg``; b_phys (the plant's braking, not a kernel parameter) is taken
+    at its least admissible value b_ego, the weakest brake the proof allows."""
+    return EnvelopeParams(dt=cfg.dt, b_ego=cfg.envelope_b_ego, B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max,
+                          margin=cfg.envelope_margin, b_phys=cfg.envelope_b_ego)
+
+
+IDM_PAPER: dict[str, float] = idm_params(_PAPER_CFG)
+"""Paper IDM parameters (SPEC §4), read from `KernelConfig.paper()`."""
+ENVELOPE = envelope_params(_SHIPPED_CFG)
+"""The envelope's bounds of `KernelConfig()` (dt = 0.05 s, b_ego = b_phys = B_lead = 8 m/s², a_max = 4 m/s²,
+margin = 0.5 m)."""
+EPS = _SHIPPED_CFG.epsilon
+"""ε of SPEC §3 (stall: speed < ε), from `KernelConfig()`."""
 HORIZON = 60
 """Frames of the worst-case search (3 s at 20 Hz)."""
-V0_CEX = 0.72 * 30.0
+V0_CEX = _PAPER_CFG.idm_v0_factor * 30.0
 """IDM desired speed of the raw-IDM counterexample: 0.72 × a 30 m/s speed limit (SPEC §4)."""
 V_LEAD_MAX = 50.0
 """Leader speed bound of F-c.no-stall (m/s): without one, a leader receding at thousands of m/s makes
@@ -666,8 +686,8 @@ def _z3_ops(side: list[Any]) -> Ops:
                lambda a, b: z3.If(a <= b, a, b), lambda a, b: z3.If(a >= b, a, b), z3.If)
 
 
-def _idm_z3(v: Any, s: Any, dv: Any, v0: Any, side: list[Any]) -> Any:
-    p = {k: (_q(val) if k != "delta" else int(val)) for k, val in IDM_PAPER.items()}
+def _idm_z3(v: Any, s: Any, dv: Any, v0: Any, side: list[Any], idm: dict[str, float] | None = None) -> Any:
+    p = {k: (_q(val) if k != "delta" else int(val)) for k, val in (idm or IDM_PAPER).items()}
     return idm_acceleration(v, s, dv, v0=v0, s0=p["s0"], T=p["T"], a=p["a"], b=p["b"], delta=p["delta"],
                             ops=_z3_ops(side))
 
@@ -687,12 +707,16 @@ def _solve(name: str, formulas: list[Any], queries: list[SmtQuery], keep_smt2: b
 
 
 def prove_no_stall(s_go: float = S_GO, *, keep_smt2: bool = False, queries: list[SmtQuery] | None = None,
-                   v_lead_max: float | None = V_LEAD_MAX, prefix: str = "F-c.no-stall") -> dict[str, Any]:
+                   v_lead_max: float | None = V_LEAD_MAX, prefix: str = "F-c.no-stall",
+                   idm: dict[str, float] | None = None, prm: EnvelopeParams | None = None,
+                   pin_margin: bool = False) -> dict[str, Any]:
     """z3: ego speed ≤ ε, every leader at net gap ≥ s_go with speed in [0, v_lead_max] (or a free road) ⇒
     the mitigator's command (IDM per SPEC §4, then the envelope with ENVELOPE's bounds, any margin ≤ 2 m)
     exceeds ε, and two frames later (latency, actuator) the speed exceeds ε."""
     queries = queries if queries is not None else []
-    eps, dt = _q(EPS), _q(ENVELOPE.dt)
+    idm = idm or IDM_PAPER
+    prm = prm or ENVELOPE
+    eps, dt = _q(EPS), _q(prm.dt)
     results: dict[str, str] = {}
     failure: dict[str, Any] | None = None
 
@@ -705,7 +729,7 @@ def prove_no_stall(s_go: float = S_GO, *, keep_smt2: bool = False, queries: list
     # N1: IDM behind a leader
     side: list[Any] = []
     v, s, vl, v0 = z3.Reals("v gap v_lead v0")
-    acc = _idm_z3(v, s, v - vl, v0, side)
+    acc = _idm_z3(v, s, v - vl, v0, side, idm)
     prem = [v >= 0, v <= eps, vl >= 0, s >= _q(s_go), v0 >= _q(V0_MIN)]
     if v_lead_max is not None:
         prem.append(vl <= _q(v_lead_max))
@@ -714,7 +738,7 @@ def prove_no_stall(s_go: float = S_GO, *, keep_smt2: bool = False, queries: list
                          {"v": v, "gap": s, "v_lead": vl, "v0": v0, "a_idm": acc}))
     # N2: free road
     v, v0 = z3.Reals("v v0")
-    free = idm_free_acceleration(v, v0=v0, a=_q(IDM_PAPER["a"]), delta=int(IDM_PAPER["delta"]))
+    free = idm_free_acceleration(v, v0=v0, a=_q(idm["a"]), delta=int(idm["delta"]))
     name = f"{prefix} N2 free road: v + dt·a_free > ε"
     record(name, *_solve(name, [v >= 0, v <= eps, v0 >= _q(V0_MIN), z3.Not(v + dt * free > eps)], queries,
                          keep_smt2, {"v": v, "v0": v0}))
@@ -723,10 +747,11 @@ def prove_no_stall(s_go: float = S_GO, *, keep_smt2: bool = False, queries: list
     p = ctx.p
     v, g, vl = ctx.var("v", VEL), ctx.var("gap", LEN), ctx.var("v_lead", VEL)
     e = ctx.envelope(v, g, vl, root="exact")
-    fixed = [p["dt"] == dt, p["b_ego"] == _q(ENVELOPE.b_ego), p["B_lead"] == _q(ENVELOPE.B_lead),
-             p["b_phys"] == _q(ENVELOPE.b_phys), p["a_max"] == _q(ENVELOPE.a_max), p["margin"] >= 0,
-             p["margin"] <= 2]
-    name = f"{prefix} N3 envelope > ε at gap ≥ {s_go} m (margin ≤ 2 m)"
+    fixed = [p["dt"] == dt, p["b_ego"] == _q(prm.b_ego), p["B_lead"] == _q(prm.B_lead),
+             p["b_phys"] == _q(prm.b_phys), p["a_max"] == _q(prm.a_max),
+             *([p["margin"] == _q(prm.margin)] if pin_margin else [p["margin"] >= 0, p["margin"] <= 2])]
+    name = f"{prefix} N3 envelope > ε at gap ≥ {s_go} m " + (f"(margin {prm.margin:g} m)" if pin_margin
+                                                              else "(margin ≤ 2 m)")
     record(name, *_solve(name, [*fixed, *ctx.side, v >= 0, v <= eps, vl >= 0, g >= _q(s_go),
                                 z3.Not(e > eps)], queries, keep_smt2, {"v": v, "gap": g, "margin": p["margin"]}))
     # N4: a command > ε gives a speed > ε one frame after it takes effect (a_max·dt > ε)
@@ -741,7 +766,7 @@ def prove_no_stall(s_go: float = S_GO, *, keep_smt2: bool = False, queries: list
     # non-vacuity: the premise of N1 is satisfiable
     side = []
     v, s, vl, v0 = z3.Reals("v gap v_lead v0")
-    acc = _idm_z3(v, s, v - vl, v0, side)
+    acc = _idm_z3(v, s, v - vl, v0, side, idm)
     name = f"{prefix} W premise satisfiable"
     res, _m = _solve(name, [*side, v == 0, s == _q(s_go + 1.0), vl == 0, v0 == 6, v + dt * acc > eps], queries,
                      keep_smt2)
@@ -1247,6 +1272,52 @@ def _claim_envelope_idm(envelope_claim: ClaimResult, raw_claim: ClaimResult, kee
     )
 
 
+PRESETS: dict[str, Callable[[], KernelConfig]] = {
+    "KernelConfig()": KernelConfig, "KernelConfig.paper()": KernelConfig.paper,
+    "KernelConfig.argus_release()": KernelConfig.argus_release,
+}
+"""The shipped configurations whose constants the F-c and G0 proofs read (docs/proofs.md "presets")."""
+
+
+def _no_stall_presets(keep_smt2: bool, queries: list[SmtQuery], details: list[str]) -> tuple[bool, list[str]]:
+    """F-c.no-stall for the IDM parameters of every shipped preset and leader kind (`idm_params`), each with
+    its restart gap s0/√(1 − ε/(a·dt)) rounded up; a preset outside the proof's domain (ε ≥ a·dt, an
+    envelope outside its bounds) fails the claim, so `verify` fails."""
+    ok, covered, done = True, [], set()
+    for label, make in PRESETS.items():
+        cfg = make()
+        try:
+            prm = envelope_params(cfg)
+        except ValueError as exc:
+            ok = False
+            details.append(f"preset {label}: the envelope's bounds leave the proof's domain: {exc}")
+            continue
+        for kind in IDM_GAP_KINDS:
+            idm = idm_params(cfg, kind)
+            key = (tuple(sorted(idm.items())), prm, cfg.epsilon)
+            if key in done:
+                continue
+            done.add(key)
+            if cfg.epsilon != EPS:
+                ok = False
+                details.append(f"preset {label}: ε = {cfg.epsilon} differs from the ε = {EPS} the claim states")
+                continue
+            try:
+                gap = math.ceil(restart_gap(s0=idm["s0"], a=idm["a"], dt=prm.dt, eps=EPS) * 100.0) / 100.0
+            except ValueError as exc:
+                ok = False
+                details.append(f"preset {label}, {kind}: outside the no-stall domain ({exc})")
+                continue
+            r = prove_no_stall(gap, keep_smt2=keep_smt2, queries=queries, idm=idm, prm=prm, pin_margin=True,
+                               prefix=f"F-c.no-stall[{label} {kind}]")
+            ok = ok and r["proved"]
+            covered.append(f"{label} {kind} (s0 = {idm['s0']:g}, T = {idm['T']:g}, a = {idm['a']:g}, "
+                           f"b = {idm['b']:g}): restart gap {gap} m, {'PROVED' if r['proved'] else 'NOT PROVED'}")
+            details.append(f"preset {label}, {kind}: gap ≥ {gap} m restarts: "
+                           + ("proved" if r["proved"] else f"NOT proved ({r['failure']})"))
+    return ok, covered
+
+
 def _claim_no_stall(keep_smt2: bool, progress: Progress) -> ClaimResult:
     t0 = time.perf_counter()
     if progress:
@@ -1254,6 +1325,7 @@ def _claim_no_stall(keep_smt2: bool, progress: Progress) -> ClaimResult:
     queries: list[SmtQuery] = []
     main = prove_no_stall(keep_smt2=keep_smt2, queries=queries)
     details = [f"{k}: {v}" for k, v in main["results"].items()]
+    presets_ok, covered = _no_stall_presets(keep_smt2, queries, details)
     cexs: list[dict[str, Any]] = []
     variants_ok = True
     for name, s_go, vmax, desc in (
@@ -1270,7 +1342,7 @@ def _claim_no_stall(keep_smt2: bool, progress: Progress) -> ClaimResult:
         if fail is not None:
             cexs.append({"variant": name, "description": desc, "lemma": fail["lemma"],
                          "counterexample": fail.get("model")})
-    ok = main["proved"] and variants_ok
+    ok = main["proved"] and variants_ok and presets_ok
     status: Status = "PROVED" if ok else "UNKNOWN"
     return ClaimResult(
         id="F-c.no-stall",
@@ -1281,7 +1353,8 @@ def _claim_no_stall(keep_smt2: bool, progress: Progress) -> ClaimResult:
         status=status, expected="PROVED", seconds=time.perf_counter() - t0,
         bound=f"v ∈ [0, ε], IDM v0 ≥ {V0_MIN} m/s, leader speed ∈ [0, {V_LEAD_MAX:.0f}] m/s, gap ≥ {S_GO} m, "
               "margin ∈ [0, 2] m, the envelope's other bounds at their defaults, a_max·dt > ε",
-        assumptions=[f"IDM paper parameters {IDM_PAPER}, dt = {ENVELOPE.dt} s, ε = {EPS} m/s.",
+        assumptions=[f"IDM paper parameters {IDM_PAPER}, dt = {ENVELOPE.dt} s, ε = {EPS} m/s; and, each with its "
+                     f"own derived restart gap, every (preset, leader kind) parameter set: {'; '.join(covered)}.",
                      "SPEC §4 speed per leader max(0, v + dt·a_IDM), minimum over leaders, then the envelope.",
                      *_assumptions()[1:2]],
         method="z3 over argus_kernel.idm.idm_acceleration / idm_free_acceleration executed on z3 terms "

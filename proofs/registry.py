@@ -20,6 +20,7 @@ def providers() -> list[tuple[str, Provider]]:
     from proofs.fa_claim import run_fa_claim
     from proofs.fc_proofs import run_fc_claims
     from proofs.fd_claim import run_fd_claim
+    from proofs.g0_proofs import run_g0_claims
 
     return [
         ("takeover gate G1–G9", run_gate_claims),
@@ -27,6 +28,7 @@ def providers() -> list[tuple[str, Provider]]:
         ("hazard monitor F-b", run_monitor_claims),
         ("enlargement sufficiency F-b.enlargement", run_enlargement_claim),
         ("mitigator F-c", run_fc_claims),
+        ("composed safety G0", run_g0_claims),
         ("gate latency F-d", run_fd_claim),
     ]
 
@@ -39,6 +41,8 @@ def claim_selects(selector: str, claim_id: str) -> bool:
 
 def _prefixes(sel: str) -> tuple[str, ...] | None:
     """The provider-name prefixes that report the claims ``sel`` selects (F-d needs G1 in the same run)."""
+    if sel == "G0" or sel.startswith("G0."):
+        return ("composed safety",)
     if len(sel) == 2 and sel[0] == "G" and sel[1] in "123456789":
         return ("takeover gate",)
     if sel == "F-a":
@@ -63,7 +67,7 @@ def providers_for(selectors: list[str]) -> list[str]:
     for sel in selectors:
         prefixes = _prefixes(sel)
         if prefixes is None:
-            raise ValueError(f"unknown claim {sel!r}: give ids such as G1 … G9, F-a, F-b.eventual, F-c.envelope, "
+            raise ValueError(f"unknown claim {sel!r}: give ids such as G0 … G9, F-a, F-b.eventual, F-c.envelope, "
                              "F-d, or a family such as F-b, F-c")
         need |= {n for n in names if n.startswith(prefixes)}
     return [n for n in names if n in need]

@@ -79,6 +79,13 @@ def test_verify_runs_one_claim() -> None:
     assert claim_selects("F-c", "F-c.envelope") and not claim_selects("F-c.env", "F-c.envelope")
     with pytest.raises(ValueError):
         providers_for(["H1"])
+    assert providers_for(["G0"]) == ["composed safety G0"]
+
+
+def test_G0_verify_prints_the_claim_with_its_assumptions(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["verify", "--claim", "G0", "--assumptions", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "G0       PROVED" in out and "assumes: Not covered: lateral" in out and "G0.state-only" in out
 
 
 def test_the_runtime_installs_numpy_only_and_the_tools_are_extras() -> None:

@@ -45,9 +45,10 @@ def raises(field: str, **kwargs: Any) -> ConfigError:
 # --- presets ------------------------------------------------------------------------------------------
 
 
-def test_paper_preset_is_the_default_and_has_the_paper_values() -> None:
+def test_paper_preset_is_the_default_without_composed_safety_and_has_the_paper_values() -> None:
     cfg = KernelConfig.paper()
-    assert cfg == KernelConfig() and cfg.digest() == KernelConfig().digest()
+    assert not cfg.composed_safety and KernelConfig().composed_safety
+    assert cfg == KernelConfig(composed_safety=False) and cfg.digest() != KernelConfig().digest()
     for name, value in PAPER_VALUES.items():
         assert getattr(cfg, name) == value, name
 
@@ -267,7 +268,7 @@ def test_every_field_is_documented() -> None:
 
 def test_field_ranges_cover_numeric_fields_and_contain_defaults() -> None:
     flags = {"envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
-             "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict"}
+             "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict", "composed_safety"}
     numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps", *flags}
     assert set(FIELD_RANGES) == numeric
     for cfg in (KernelConfig.paper(), KernelConfig.argus_release()):

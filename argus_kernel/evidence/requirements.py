@@ -1,7 +1,7 @@
-"""The requirements the evidence traces (SPEC §2 G1–G9, §5 F-a…F-d) and how names refer to them.
+"""The requirements the evidence traces (SPEC §2 G0–G9, §5 F-a…F-d) and how names refer to them.
 
 A proof refers to a requirement by its claim id (``G1``, ``F-c.envelope`` → F-c). A test refers to one by
-its name: tokens ``G1`` … ``G9`` and ``Fa`` … ``Fd`` between underscores (``test_G3_G4_return_…``,
+its name: tokens ``G0`` … ``G9`` and ``Fa`` … ``Fd`` between underscores (``test_G3_G4_return_…``,
 ``test_Fc_no_rear_end_…``), or explicitly with ``@pytest.mark.requirement("F-d")``. A property suite refers
 to one in its module docstring (``properties/*.py``).
 """
@@ -22,6 +22,8 @@ class Requirement:
 
 
 REQUIREMENTS: tuple[Requirement, ...] = (
+    Requirement("G0", "Composed safety: the kernel keeps every tracked leader's state in J (no rear-end) "
+                "(revision 2)", "SPEC §2"),
     Requirement("G1", "Zero-latency takeover", "SPEC §2"),
     Requirement("G2", "No spurious takeover", "SPEC §2"),
     Requirement("G3", "Guarded return after R clean steps", "SPEC §2"),
@@ -37,8 +39,8 @@ REQUIREMENTS: tuple[Requirement, ...] = (
     Requirement("F-d", "Gate latency: G1 plus the worst-case step time far below a frame", "SPEC §5"),
 )
 _IDS = {r.id for r in REQUIREMENTS}
-_NAME_TOKEN = re.compile(r"(?<![A-Za-z0-9])(G[1-9]|F[a-d])(?![A-Za-z0-9])")
-_TEXT_TOKEN = re.compile(r"(?<![A-Za-z0-9-])(G[1-9]|F-[a-d])(?![A-Za-z0-9])")
+_NAME_TOKEN = re.compile(r"(?<![A-Za-z0-9])(G[0-9]|F[a-d])(?![A-Za-z0-9])")
+_TEXT_TOKEN = re.compile(r"(?<![A-Za-z0-9-])(G[0-9]|F-[a-d])(?![A-Za-z0-9])")
 
 
 def claim_requirement(claim_id: str) -> str:
@@ -47,7 +49,7 @@ def claim_requirement(claim_id: str) -> str:
 
 
 def ids_in_name(name: str) -> list[str]:
-    """Requirement ids in a test name (underscore-separated tokens ``G1`` … ``G9``, ``Fa`` … ``Fd``)."""
+    """Requirement ids in a test name (underscore-separated tokens ``G0`` … ``G9``, ``Fa`` … ``Fd``)."""
     out: list[str] = []
     for tok in _NAME_TOKEN.findall(name.replace("_", " ")):
         rid = tok if tok.startswith("G") else f"F-{tok[1]}"
@@ -57,9 +59,9 @@ def ids_in_name(name: str) -> list[str]:
 
 
 def ids_in_text(text: str) -> list[str]:
-    """Requirement ids written in prose (``G1`` … ``G9``, ``F-a`` … ``F-d``; ``G1–G9`` means all nine)."""
+    """Requirement ids written in prose (``G0`` … ``G9``, ``F-a`` … ``F-d``; ``G1–G9`` means all nine)."""
     out: list[str] = []
-    for a, b in re.findall(r"G([1-9])\s*[–-]\s*G([1-9])", text):
+    for a, b in re.findall(r"G([0-9])\s*[–-]\s*G([0-9])", text):
         for k in range(int(a), int(b) + 1):
             if f"G{k}" not in out:
                 out.append(f"G{k}")

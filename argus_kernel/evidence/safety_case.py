@@ -42,6 +42,10 @@ ASSUMPTIONS: tuple[tuple[str, str], ...] = (
     ("A5", "The gate's code runs as CPython executes the translated subset (unbounded ints); the proof covers "
            "window sizes M ≤ 32 with N, R, l symbolic."),
     ("A6", "Timing (F-d) is measured on the machine that ran the evidence, not bounded."),
+    ("A7", "Composed safety (G0) assumes the plant and leaders of A2 and A3 at every frame; the kernel's "
+           "assumption monitors (ego tracking, leader braking ≤ B_lead, frame period) detect violations larger "
+           "than their tolerances and then let the mitigator drive; a leader that becomes tracked already "
+           "outside J (cut-in, late detection) is outside G0."),
 )
 
 LIMITATIONS: tuple[str, ...] = (
@@ -71,11 +75,12 @@ def _sol(nid: str, text: str, *claims: str, artifact: str = "") -> Node:
     return Node(nid, "Solution", text, tuple(claims), artifact)
 
 
-ROOT = Node("G0", "Goal", "While ADS + Argus drive, the state stays in Φ_safe at every frame "
+ROOT = Node("G-top", "Goal", "While ADS + Argus drive, the state stays in Φ_safe at every frame "
             "(paper Eq. formal: ∀ t, s_t ∈ Φ_safe) for the hazards collision, stop signal and stall.", children=(
     Node("C0", "Context", "Φ_safe: for every leader, gap ≥ RSS-style stopping distance with one frame of "
          "latency (argus_kernel/envelope.py phi_safe); hazards and parameters as SPEC §2–§5."),
-    Node("S0", "Strategy", "Induction over frames along the paper's four legs (a)–(d).", children=(
+    Node("S0", "Strategy", "Induction over frames along the paper's four legs (a)–(d), and the composition "
+         "of the kernel step (e).", children=(
         Node("G-a", "Goal", "(a) Initial safety: s_0 ∈ Φ_safe.", children=(
             Node("A4", "Assumption", dict(ASSUMPTIONS)["A4"]),
             _sol("Sn-a", "The first frame's record reports F-a per leader (tests named Fa).", "F-a"),
@@ -111,8 +116,22 @@ ROOT = Node("G0", "Goal", "While ADS + Argus drive, the state stays in Φ_safe a
             Node("A6", "Assumption", dict(ASSUMPTIONS)["A6"]),
             Node("A5", "Assumption", dict(ASSUMPTIONS)["A5"]),
             _sol("Sn-d1", "Gate proofs about the shipped code (z3, every M ≤ 32).", "G1", "G2", "G3", "G4", "G5",
-                 "G6", "G7", "G8"),
+                 "G6", "G7", "G8", "G9"),
             _sol("Sn-d2", "Measured worst-case step time against the 50 ms frame.", "F-d"),
+        )),
+        Node("G-e", "Goal", "(e) Composed (revision 2): whatever the ADS commands, every kernel step keeps every "
+             "tracked leader's state in J (Φ_safe with the committed acceleration), so no rear-end.", children=(
+            Node("A7", "Assumption", dict(ASSUMPTIONS)["A7"]),
+            Node("S-e", "Strategy", "Simplex switching proved about the composed step: the ADS's command goes "
+                 "out only inside every leader's envelope (the switch and the hand-back check), else the "
+                 "mitigator's or the stop's, which are inside it.", children=(
+                _sol("Sn-e1", "z3 over ArgusKernel._dispatch with the translated gate step and envelope; five wrong "
+                     "kernels rejected.", "G0"),
+                _sol("Sn-e2", "Counter-evidence kept: the measured state alone does not stay in Φ_safe.",
+                     "G0.state-only"),
+                _sol("Sn-e3", "Closed loop with adversarial ADS stand-ins (pulsing, surging, ramming, tailgating).",
+                     artifact="closed_loop"),
+            )),
         )),
     )),
 ))
