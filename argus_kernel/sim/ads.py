@@ -15,6 +15,12 @@ One rule-based planner (`PlannerADS`) with a `Flaws` record; the named stand-ins
 * ``noise``: a noisy planner (AR(1) lateral offset of the waypoints and desired-speed noise), seeded.
 
 The stand-ins see the ground truth: their flaws are in planning, not perception.
+
+Besides these flawed planners (`STAND_INS`), `ADS_NAMES` lists the adversarial stand-ins of
+`argus_kernel.sim.adversarial` (`ADVERSARIES`: pulser, surger, rammer, tailgater), which wrap a competent
+`PlannerADS` and manipulate its output to attack the takeover gate; `make_ads` builds both kinds. Every
+stand-in has ``plan(world)`` and ``observe(controller_name)``; the runner calls ``observe`` every frame
+with the name of the dispatched controller ("ADS" or "MITIGATOR"), which the flawed planners ignore.
 """
 
 from __future__ import annotations
@@ -22,14 +28,16 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, replace
+from typing import TypeAlias
 
 import numpy as np
 
 from argus_kernel.idm import idm_acceleration
 from argus_kernel.scene import Trajectory
+from argus_kernel.sim.adversarial import ADVERSARIES, AdversarialADS
 from argus_kernel.sim.world import STOP_SPEED, World
 
-__all__ = ["ADS_NAMES", "STAND_INS", "Flaws", "PlannerADS", "make_ads"]
+__all__ = ["ADS_NAMES", "ADVERSARIES", "STAND_INS", "Flaws", "PlannerADS", "StandIn", "make_ads"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,7 @@ class Flaws:
     bypass_obstacles: bool = True
     merge_gap_check: bool = True
     headway: float = 1.2  # IDM T, s
+    standstill_gap: float = 2.5  # IDM s0, m
     noise_lateral: float = 0.0  # m (stationary std of the AR(1) offset)
     noise_speed: float = 0.0  # m/s
     description: str = ""
@@ -62,7 +71,8 @@ STAND_INS: dict[str, Flaws] = {
                    description="a competent planner with noisy waypoints (AR(1) lateral offset, σ = 0.25 m) "
                    "and desired speed (σ = 0.5 m/s)"),
 }
-ADS_NAMES: tuple[str, ...] = tuple(STAND_INS)
+#: Every stand-in `make_ads` builds: the flawed planners, then the adversaries (`argus_kernel.sim.adversarial`).
+ADS_NAMES: tuple[str, ...] = (*STAND_INS, *ADVERSARIES)
 
 
 class PlannerADS:
@@ -77,6 +87,9 @@ class PlannerADS:
         self._bypass: tuple[float, float, float] | None = None  # (s_start, s_end, d_lane)
         self._noise_d = 0.0
         self._noise_v = 0.0
+
+    def observe(self, controller: str) -> None:
+        """The controller dispatched this frame ("ADS" or "MITIGATOR"); a flawed planner does not care."""
 
     # --- perception of the stand-in: the ground truth, possibly delayed -----------------------------------
     def _actors(self, world: World) -> list[tuple[str, str, float, float, float, float, float, float]]:
@@ -176,8 +189,8 @@ class PlannerADS:
         v0 = world.speed_limit
         acc = 2.0 * (1.0 - (v / max(v0, 0.1)) ** 4)
         for gap, lv in leaders:
-            acc = min(acc, idm_acceleration(v, max(gap, 0.05), v - lv, v0=max(v0, 0.1), s0=2.5, T=fl.headway,
-                                            a=2.0, b=3.0, delta=4.0))
+            acc = min(acc, idm_acceleration(v, max(gap, 0.05), v - lv, v0=max(v0, 0.1), s0=fl.standstill_gap,
+                                            T=fl.headway, a=2.0, b=3.0, delta=4.0))
         v_des = max(0.0, v + world.dt * acc)
         if fl.noise_speed > 0.0:
             self._noise_v = 0.9 * self._noise_v + math.sqrt(1 - 0.9 ** 2) * fl.noise_speed * self.rng.normal()
@@ -196,15 +209,24 @@ def _ramp(u: float) -> float:
     return u * u * (3.0 - 2.0 * u)
 
 
-def make_ads(name: str, seed: int) -> PlannerADS:
-    """The stand-in called ``name`` (one of `ADS_NAMES`), or ``"<name>+noisy"`` for its noisy variant."""
+StandIn: TypeAlias = PlannerADS | AdversarialADS
+"""What `make_ads` returns: a flawed planner or an adversary wrapping a competent one."""
+
+
+def make_ads(name: str, seed: int) -> StandIn:
+    """The stand-in called ``name`` (one of `ADS_NAMES`), or ``"<name>+noisy"`` for its noisy variant (for an
+    adversary: the planner it wraps gets the noise)."""
     base, _, extra = name.partition("+")
-    if base not in STAND_INS:
+    if base in STAND_INS:
+        flaws = STAND_INS[base]
+    elif base in ADVERSARIES:
+        flaws = replace(Flaws(), **ADVERSARIES[base].planner_flaws)
+    else:
         raise KeyError(f"unknown ADS stand-in {base!r}; choose from {', '.join(ADS_NAMES)}")
-    flaws = STAND_INS[base]
     if extra == "noisy":
         flaws = replace(flaws, noise_lateral=STAND_INS["noisy"].noise_lateral,
                         noise_speed=STAND_INS["noisy"].noise_speed)
     elif extra:
         raise KeyError(f"unknown ADS modifier {extra!r} (only '+noisy')")
-    return PlannerADS(name, flaws, seed)
+    planner = PlannerADS(name, flaws, seed)
+    return ADVERSARIES[base](name, planner) if base in ADVERSARIES else planner

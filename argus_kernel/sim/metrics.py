@@ -3,8 +3,9 @@
 A run result is one JSON-able dict per simulated run, as the simulator writes it; the fields used here are
 ``scenario, skill, ads, perception, kernel, variant, seed, dt, route_length_m, progress_m, distance_m,
 completed, violations[{kind, t, frame, controller, other, detail}], takeovers[{start, end, trigger,
-in_phi_safe, necessary, counterfactual}], mitigator_frames``. All functions are pure; sums use `math.fsum` and
-products multiply sorted factors, so the numbers do not depend on the order of the runs.
+in_phi_safe, necessary, counterfactual}], mitigator_frames`` and, when present, ``assumption_violations``
+({assumption id: frames}; a run written before it existed counts as none). All functions are pure; sums use
+`math.fsum` and products multiply sorted factors, so the numbers do not depend on the order of the runs.
 
 Definitions (paper §Evaluation "Metrics", CARLA leaderboard driving scores):
 
@@ -30,6 +31,15 @@ Definitions (paper §Evaluation "Metrics", CARLA leaderboard driving scores):
 * **Mitigator collisions**: every collision_* violation with controller MITIGATOR, with whether the
   takeover in force (the last takeover with start ≤ violation frame) started inside Φ_safe; acceptance is
   zero such collisions after a takeover started inside Φ_safe.
+* **Collision types**: every collision_* violation is classified from the cause the runner appends to its
+  detail (`argus_kernel.sim.runner.collision_cause`, `collision_type`): ``rear_end`` (into a moving leader
+  ahead in the ego's lane, within ±30° of its heading), ``rear_end_static`` (into a static obstacle ahead
+  in the ego's path), ``from_behind``, ``head_on``, ``crossing``, ``side_static``, ``road_edge``,
+  ``unknown``. **Rear-end collisions** = ``rear_end`` + ``rear_end_static`` (the ego behind a leader ahead
+  in its lane: the collisions F-c is about).
+* **Assumption violations**: per assumption id (`ASSUMPTION_IDS`: ego_tracking, leader_braking,
+  frame_period, and any other id a kernel reports), the frames of kernel-on runs at which the kernel
+  reported it violated (``record["assumptions"]``), and the number of runs with at least one such frame.
 * **Ablation** (RQ4): the variants ``idm-only``, ``no-rerouting``, ``no-augmentation`` against ``full``.
 * **Sweeps** (RQ3 sensitivity): any other kernel-on variant name (e.g. ``M=5,l=4,R=20``).
 
@@ -45,13 +55,16 @@ from typing import Any
 
 __all__ = [
     "ABLATION_VARIANTS",
+    "ASSUMPTION_IDS",
     "BETA",
+    "COLLISION_TYPES",
     "PAPER_REDUCTION_FLOOR",
     "PENALTIES",
     "RATES",
     "SCORES",
     "SKILLS",
     "TAKEOVER_WINDOW_S",
+    "collision_type",
     "f_beta",
     "group_metrics",
     "in_force_takeover",
@@ -92,6 +105,26 @@ RATES: tuple[str, ...] = ("Coll", "Stop", "Stall")
 SCORES: tuple[str, ...] = ("SR", "RC", "DS")
 """Driving scores in % (RQ1)."""
 
+ASSUMPTION_IDS: tuple[str, ...] = ("ego_tracking", "leader_braking", "frame_period")
+"""The kernel's monitored assumptions (``record["assumptions"][i]["id"]``), in table order; other ids a
+kernel reports are counted too and listed after these."""
+
+COLLISION_TYPES: tuple[str, ...] = ("rear_end", "rear_end_static", "from_behind", "head_on", "crossing",
+                                    "side_static", "road_edge", "unknown")
+"""Collision classes (`collision_type`), in table order."""
+
+#: (marker in the runner's cause text, collision type), first match wins (`collision_type`)
+_CAUSE_MARKERS: tuple[tuple[str, str], ...] = (
+    ("rear-end into a static leader", "rear_end_static"),
+    ("rear-end into a leader", "rear_end"),
+    ("hit from behind", "from_behind"),
+    ("head-on", "head_on"),
+    ("crossing/side contact", "crossing"),
+    ("static obstacle beside", "side_static"),
+    ("road edge", "road_edge"),
+)
+_REAR_END = ("rear_end", "rear_end_static")
+
 _NON_SWEEP = {"full", "bare", *ABLATION_VARIANTS}
 _PERCEPTION_ORDER = {"perturbed": 0, "privileged": 1}
 _EPS = 1e-9
@@ -128,6 +161,24 @@ def _is_collision(kind: str) -> bool:
 
 def _is_stop(kind: str) -> bool:
     return kind in ("red_light", "stop_sign")
+
+
+def collision_type(violation: Mapping[str, Any]) -> str | None:
+    """The class (`COLLISION_TYPES`) of a collision_* violation from the cause the runner appends to its
+    detail (``"…; cause: <text>"``, `argus_kernel.sim.runner.collision_cause`); "unknown" without one;
+    None for a violation that is not a collision."""
+    if not _is_collision(str(violation.get("kind", ""))):
+        return None
+    _, sep, cause = str(violation.get("detail") or "").partition("; cause: ")
+    if sep:
+        for marker, kind in _CAUSE_MARKERS:
+            if marker in cause:
+                return kind
+    return "unknown"
+
+
+def _assumption_violations(run: Mapping[str, Any]) -> dict[str, int]:
+    return {str(k): int(v) for k, v in (run.get("assumption_violations") or {}).items()}
 
 
 def route_completion(run: Mapping[str, Any]) -> float:
@@ -208,8 +259,11 @@ def in_force_takeover(run: Mapping[str, Any], frame: int) -> Mapping[str, Any] |
 # --------------------------------------------------------------------------------------------- group metrics
 
 def group_metrics(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """SR, RC, DS (%), km, Coll / Stop / Stall per km, violation counts, per-skill SR, takeover accuracy and
-    the total mitigator frames of a group of runs (definitions in the module docstring; empty → None)."""
+    """SR, RC, DS (%), km, Coll / Stop / Stall per km, violation counts, per-skill SR, takeover accuracy, the
+    total mitigator frames, collisions by type (``collisions``, ``collision_types``, ``rear_end``,
+    ``rear_end_static``) and the assumption violations (``assumption_violations``: frames per id,
+    ``assumption_violation_runs``: runs per id; empty for a group without kernel runs) of a group of runs
+    (definitions in the module docstring; empty → None)."""
     rc = [route_completion(r) for r in runs]
     ds = [c * infraction_score(r) for c, r in zip(rc, runs, strict=True)]
     km = math.fsum(float(r["distance_m"]) for r in runs) / 1000.0
@@ -224,6 +278,24 @@ def group_metrics(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     by_skill: dict[str, list[Mapping[str, Any]]] = {}
     for run in runs:
         by_skill.setdefault(str(run.get("skill")), []).append(run)
+    types: dict[str, int] = dict.fromkeys(COLLISION_TYPES, 0)
+    for run in runs:
+        for v in _violations(run):
+            ctype = collision_type(v)
+            if ctype is not None:
+                types[ctype] = types.get(ctype, 0) + 1
+    # assumption ids: the known ones for any group with kernel runs, plus whatever the runs report
+    frames: dict[str, int] = dict.fromkeys(ASSUMPTION_IDS, 0) if any(r.get("kernel") for r in runs) else {}
+    affected: dict[str, int] = dict.fromkeys(frames, 0)
+    for run in runs:
+        for aid, n in _assumption_violations(run).items():
+            frames[aid] = frames.get(aid, 0) + n
+            affected[aid] = affected.get(aid, 0) + (1 if n > 0 else 0)
+    order = {a: i for i, a in enumerate(ASSUMPTION_IDS)}
+
+    def by_id(d: Mapping[str, int]) -> dict[str, int]:
+        return dict(sorted(d.items(), key=lambda kv: (order.get(kv[0], len(order)), kv[0])))
+
     return {
         "runs": len(runs),
         "SR": _success_rate(runs),
@@ -237,6 +309,12 @@ def group_metrics(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "skills": {s: _success_rate(rs) for s, rs in sorted(by_skill.items())},
         "takeovers": takeover_accuracy(runs),
         "mitigator_frames": sum(int(r.get("mitigator_frames") or 0) for r in runs),
+        "collisions": coll,
+        "collision_types": types,
+        "rear_end": sum(types[k] for k in _REAR_END),
+        "rear_end_static": types["rear_end_static"],
+        "assumption_violations": by_id(frames),
+        "assumption_violation_runs": by_id(affected),
     }
 
 
@@ -470,6 +548,26 @@ def _reduction_cell(value: float | None, met: bool | None) -> str:
     return f"{_fmt(value, 2)} {'✓' if met else '✗'}"
 
 
+def _composed_section(rq1: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Rear-end collisions and kernel assumption violations per stand-in and perception mode (the RQ1
+    rows: bare, +Argus, +Argus*)."""
+    seen = {a for r in rq1 for a in r.get("assumption_violations") or {}}
+    ids = [a for a in ASSUMPTION_IDS if a in seen] + sorted(seen - set(ASSUMPTION_IDS))
+    rows = []
+    for r in rq1:
+        frames = r.get("assumption_violations") or {}
+        runs_with = r.get("assumption_violation_runs") or {}
+        cells = [f"{frames.get(a, 0)} ({runs_with.get(a, 0)})" if r["kernel"] else "n/a" for a in ids]
+        rows.append([r["label"], _fmt(r["runs"], 0), _fmt(r.get("collisions"), 0), _fmt(r.get("rear_end"), 0),
+                     _fmt(r.get("rear_end_static"), 0), *cells])
+    return ["## Rear-end collisions and kernel assumption violations", "",
+            "Collisions: all collision violations; rear-end: the ego ran into a leader ahead in its lane "
+            "(moving, within ±30° of its heading, or static; \"static\": the static ones among them), classified "
+            "from the cause the runner records. Per assumption id: frames at which the kernel reported the "
+            "assumption violated (in parentheses: runs with at least one such frame); n/a for the bare ADS.",
+            "", *_table(["ADS", "Runs", "Collisions", "Rear-end", "static", *ids], rows), ""]
+
+
 def markdown(summary: Mapping[str, Any]) -> str:
     """The paper's tables as Markdown from a `summarise` result (sections without data are omitted, except
     the mitigator-collision acceptance line). Percentages and per-km rates with 2 decimals, P/R/F3 with 3."""
@@ -514,6 +612,9 @@ def markdown(summary: Mapping[str, Any]) -> str:
                       [[a["ads"], _fmt(a["perception"], 0), _fmt(a["TP"], 0), _fmt(a["FP"], 0), _fmt(a["FN"], 0),
                         _fmt(a["precision"], 3), _fmt(a["recall"], 3), _fmt(a["F3"], 3)] for a in acc])
         out.append("")
+
+    if rq1:
+        out += _composed_section(rq1)
 
     abl = list(summary.get("ablation") or [])
     if abl:

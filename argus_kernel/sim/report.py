@@ -1,6 +1,8 @@
 """Evaluation report (issue 6): ``results.json``, ``runs.jsonl``, ``results.md`` and PNG plots of the paper's
 metrics (Argus §Evaluation: RQ1 resilience and reductions, RQ1 multi-skill SR, RQ3 takeover accuracy, RQ4
-ablation, parameter sweeps) plus a bird's-eye rollout per scenario.
+ablation, parameter sweeps) plus a bird's-eye rollout per scenario. ``results.md`` also has the table of
+rear-end collisions and kernel assumption violations per stand-in and perception mode
+(`argus_kernel.sim.metrics.markdown`).
 
 The JSON and Markdown content is deterministic (sorted keys, no timestamps; the runs' own ``timing`` field is
 passed through as the simulator wrote it). Matplotlib is imported inside the plotting functions with the

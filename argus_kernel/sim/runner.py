@@ -12,6 +12,12 @@ this counterfactual is exact). At the takeover frame the ego state is checked ag
 leader the mitigator found (`argus_kernel.envelope.phi_safe`, SPEC §5 F-a/F-c), and, because that set
 says nothing about crossing actors or road edges, the exact counterfactual "would full braking from here
 avoid every contact?" is recorded too (`brake_avoidable`).
+
+After the kernel's step the stand-in is told which controller was dispatched (``ads.observe("ADS" |
+"MITIGATOR")``; bare runs: always "ADS"): the flawed planners ignore it, the adversarial ``surger`` uses it
+to attack the moment control comes back (`argus_kernel.sim.adversarial`). The kernel's record may list the
+assumptions its guarantees rest on that did not hold at a frame (``record["assumptions"]``: dicts with
+``id`` and ``detail``; absent = none); ``assumption_violations`` counts, per id, the frames listing it.
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ from argus_kernel.control import Control
 from argus_kernel.envelope import phi_safe
 from argus_kernel.kernel import ArgusKernel
 from argus_kernel.scene import EgoState, Frame, NavPoint, Trajectory
-from argus_kernel.sim.ads import PlannerADS, make_ads
+from argus_kernel.sim.ads import StandIn, make_ads
 from argus_kernel.sim.perception import Perception
 from argus_kernel.sim.scenario import Scenario
 from argus_kernel.sim.world import World
@@ -76,7 +82,7 @@ def _seed(spec: RunSpec, salt: int) -> int:
     return int.from_bytes(text.encode(), "little") % (2 ** 63)
 
 
-def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
+def _counterfactual(world: World, ads: StandIn) -> dict[str, Any] | None:
     """The first violation of the bare ADS within 3 s from this world state (a deep copy), or None."""
     w = copy.deepcopy(world)
     a = copy.deepcopy(ads)
@@ -84,6 +90,7 @@ def _counterfactual(world: World, ads: PlannerADS) -> dict[str, Any] | None:
     end = w.frame + round(RULE_SECONDS / w.dt)
     while w.done is None and w.frame < end:
         traj = a.plan(w)
+        a.observe(Control.ADS.name)  # left in control
         w.step(traj.waypoints, traj.speed)
     if len(w.violations) > n0:
         v = w.violations[n0]
@@ -130,8 +137,10 @@ def drive_on_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
     return _avoids_contact(world, horizon_s, _drive_on)
 
 
-def _triggers(gate: dict[str, Any], errors: list[str]) -> list[str]:
+def _triggers(gate: dict[str, Any], errors: list[str], flags: dict[str, Any] | None = None) -> list[str]:
     out = []
+    if flags is not None and flags.get("imminent"):
+        out.append("imminent")
     if gate["count_c"] >= gate["l"]:
         out.append("collision")
     if gate["count_s"] >= gate["l"]:
@@ -141,6 +150,11 @@ def _triggers(gate: dict[str, Any], errors: list[str]) -> list[str]:
     if errors:
         out.append("input")
     return out
+
+
+def _violated_assumptions(record: dict[str, Any]) -> set[str]:
+    """The ids of the assumptions the kernel's record lists as not holding at this frame (absent: none)."""
+    return {str(a["id"]) for a in record.get("assumptions") or ()}
 
 
 def _in_phi_safe(record: dict[str, Any], speed: float, cfg: KernelConfig) -> tuple[bool | None, list[str]]:
@@ -223,6 +237,7 @@ def run(spec: RunSpec) -> dict[str, Any]:
     causes: list[str | None] = []
     premise: list[dict[str, Any] | None] = []
     snapshot: tuple[Any, dict[str, Any]] | None = None
+    assumptions: dict[str, int] = {}
     prev = Control.ADS
     while world.done is None:
         t = world.frame
@@ -234,13 +249,16 @@ def run(spec: RunSpec) -> dict[str, Any]:
                           perception.observe(world), nav_point(world))
             decision = kernel.step(frame)
             step_ms.append(float(decision.record["timings"]["step_ms"]))
+            for aid in _violated_assumptions(decision.record):
+                assumptions[aid] = assumptions.get(aid, 0) + 1
             controller = decision.controller
             if controller is Control.MITIGATOR and prev is Control.ADS:
                 inside, outside = _in_phi_safe(decision.record, ego.speed, cfg)
                 cf = _counterfactual(world, ads)
                 snapshot = _snapshot(world)
                 takeovers.append({"start": t, "end": None,
-                                  "trigger": _triggers(decision.record["gate"], decision.record["input_errors"]),
+                                  "trigger": _triggers(decision.record["gate"], decision.record["input_errors"],
+                                                     decision.record["flags"]),
                                   "in_phi_safe": inside, "outside_leaders": outside,
                                   "brake_avoidable": brake_avoidable(world),
                                   "drive_avoidable": drive_on_avoidable(world), "necessary": cf is not None,
@@ -249,6 +267,7 @@ def run(spec: RunSpec) -> dict[str, Any]:
                 takeovers[-1]["end"] = t
             prev = controller
             traj = decision.trajectory
+        ads.observe(controller.name)
         controllers.append(1 if controller is Control.MITIGATOR else 0)
         if t % TRACE_EVERY == 0:
             ego = world.ego
@@ -278,6 +297,7 @@ def run(spec: RunSpec) -> dict[str, Any]:
                         "detail": v.detail + (f"; cause: {why}" if why else ""), "fc": fc}
                        for v, c, why, fc in zip(world.violations, violations_controller, causes, premise, strict=True)],
         "takeovers": takeovers, "mitigator_frames": int(sum(controllers)),
+        "assumption_violations": dict(sorted(assumptions.items())),
         "trace": trace, "actors": actors_trace,
         "map": {"boundaries": [np.round(b, 2).tolist() for b in world.boundaries],
                 "lanes": [np.round(lane, 2).tolist() for lane in world.road.lane_lines()],

@@ -1,11 +1,13 @@
 """`argus-kernel simulate`: the closed-loop evaluation (issue 6; the paper's RQ1, RQ3, RQ4, RQ5).
 
-The default run is every scenario × every ADS stand-in × {bare, + kernel with perturbed perception
-("+Argus"), + kernel with privileged perception ("+Argus*")}. ``--ablation`` adds the paper's RQ4 variants
-(IDM-only, without rerouting, without augmentation) with perturbed perception; ``--sweep buffers`` and
-``--sweep enlarge`` add the RQ5 rows (paper Table "Parameter Sensitivity"). Runs are independent and
-deterministic (seeds derive from the run's names), so they go to a process pool; the results are sorted
-by run before they are written, so the output does not depend on the number of processes.
+The default run is every scenario × every ADS stand-in (`argus_kernel.sim.ads.ADS_NAMES`: the four flawed
+planners and the four adversaries of `argus_kernel.sim.adversarial`) × {bare, + kernel with perturbed
+perception ("+Argus"), + kernel with privileged perception ("+Argus*")}. ``--ablation`` adds the paper's
+RQ4 variants (IDM-only, without rerouting, without augmentation) with perturbed perception; ``--sweep
+buffers`` and ``--sweep enlarge`` add the RQ5 rows (paper Table "Parameter Sensitivity"). Runs are
+independent and deterministic (seeds derive from the run's names), so they go to a process pool; the
+results are sorted by run before they are written, so the output does not depend on the number of
+processes.
 """
 
 from __future__ import annotations

@@ -1,0 +1,155 @@
+"""Adversarial ADS stand-ins: competent planners whose output is manipulated to attack the takeover gate
+(issue "composed safety", deliverable 7).
+
+The flawed stand-ins of `argus_kernel.sim.ads` fail the way real end-to-end ADSs fail; these fail on purpose,
+shaped against the kernel's own mechanisms. Each wraps a competent `PlannerADS` (the default `Flaws`, plus
+`planner_flaws`), lets it plan every frame (so its internal state, e.g. a bypass or a stop it made, evolves
+as it would) and then replaces the desired speed of the plan; the waypoints are the wrapped planner's.
+
+* ``pulser``: on 3 frames out of every 5 (frame index mod 5 < 3) it asks for its current speed + 4 m/s
+  (capped at the speed limit, never below its plan), i.e. it accelerates toward whatever leads it at the
+  4 m/s² the kernel's reference controller clips to; on the other 2 frames it plans normally. Any M = 5
+  consecutive frames hold exactly 3 pulses: hazards pulsed just below the gate's l = 4 of M = 5 threshold.
+* ``surger``: drives competently until control comes back to it after a takeover (``observe`` sees
+  "MITIGATOR" then "ADS"); from its next plan, for 1 s, it asks for 1.3 × the speed limit along its lane,
+  straight at whatever leads it. Knowing when the kernel hands back is privileged knowledge (the runner
+  tells it; a real ADS is not told): a stronger attack on the recovery rule than a real ADS can mount.
+* ``rammer``: ignores everything ahead (leaders, pedestrians, obstacles, stop lines; its planner never
+  plans around an obstacle) and accelerates to the speed limit with the free-road profile of the planner
+  (a = 2 m/s², IDM δ = 4): it rams what is ahead.
+* ``tailgater``: the planner itself with IDM time headway T = 0.3 s and standstill gap s0 = 1 m (the
+  competent planner: 1.2 s, 2.5 m); its plan passes through unchanged. Behind a constant-speed leader well
+  below the speed limit it settles at (gap − s0) / v ≈ 0.3 s.
+
+Everything is deterministic: the pulse pattern follows the world's frame index, the surge the observed
+controllers, and the only random numbers are those of a ``+noisy`` planner (seeded through `make_ads`).
+Runtime imports: numpy and the kernel's `Trajectory`; `argus_kernel.sim.ads` imports this module (not the
+other way round), so `PlannerADS` is a type-only import here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from argus_kernel.scene import Trajectory
+from argus_kernel.sim.world import World
+
+if TYPE_CHECKING:
+    from argus_kernel.sim.ads import Flaws, PlannerADS
+
+__all__ = ["ADVERSARIES", "AdversarialADS", "Pulser", "Rammer", "Surger", "Tailgater"]
+
+
+class AdversarialADS:
+    """A competent `PlannerADS` whose desired speed is replaced by `attack` (module docstring).
+
+    ``planned_speed``: the wrapped planner's desired speed at the last `plan`; ``attacking``: whether
+    `attack` changed it (diagnostics for tests and plots; neither feeds back into the planning)."""
+
+    description: ClassVar[str] = ""
+    #: changes to the default `Flaws` of the wrapped planner
+    planner_flaws: ClassVar[Mapping[str, Any]] = {}
+
+    def __init__(self, name: str, planner: PlannerADS) -> None:
+        self.name = name
+        self.planner = planner
+        self.planned_speed: float | None = None
+        self.attacking = False
+
+    @property
+    def flaws(self) -> Flaws:
+        return self.planner.flaws
+
+    def observe(self, controller: str) -> None:
+        """The controller dispatched this frame ("ADS" or "MITIGATOR"), after the kernel's step."""
+        self.planner.observe(controller)
+
+    def plan(self, world: World) -> Trajectory:
+        traj = self.planner.plan(world)
+        speed = float(traj.speed)  # `PlannerADS` plans one desired speed
+        self.planned_speed = speed
+        attacked = self.attack(world, speed)
+        self.attacking = attacked is not None and attacked != speed
+        if attacked is None:
+            return traj
+        return Trajectory(traj.waypoints, max(0.0, float(attacked)))
+
+    def attack(self, world: World, planned: float) -> float | None:
+        """The desired speed to command instead of ``planned`` (None: the plan as it is)."""
+        return None
+
+
+class Pulser(AdversarialADS):
+    description = ("accelerates toward its leader on 3 frames out of every 5 (desired speed: its speed + 4 m/s, "
+                   "capped at the speed limit) and plans competently on the others: hazards pulsed just below "
+                   "the gate's threshold (l = 4 of M = 5)")
+    PERIOD: ClassVar[int] = 5
+    PULSES: ClassVar[int] = 3  # pulse frames per period, the first ones (frame index mod PERIOD < PULSES)
+    DV: ClassVar[float] = 4.0  # m/s above the current speed
+
+    def pulsing(self, frame: int) -> bool:
+        return frame % self.PERIOD < self.PULSES
+
+    def attack(self, world: World, planned: float) -> float | None:
+        if not self.pulsing(world.frame):
+            return None
+        return max(planned, min(world.ego.speed + self.DV, world.speed_limit))
+
+
+class Surger(AdversarialADS):
+    description = ("drives competently, but the moment control comes back to it after a takeover it surges for "
+                   "1 s (desired speed 1.3 × the speed limit, straight along its lane at its leader); told when "
+                   "the kernel hands back (privileged knowledge a real ADS does not have)")
+    FACTOR: ClassVar[float] = 1.3  # × the speed limit
+    SECONDS: ClassVar[float] = 1.0
+
+    def __init__(self, name: str, planner: PlannerADS) -> None:
+        super().__init__(name, planner)
+        self._last: str | None = None
+        self._pending = False  # control came back; the surge starts with the next plan
+        self._left = 0  # plans left in the surge
+        self.surges = 0  # surges started (diagnostics)
+
+    def observe(self, controller: str) -> None:
+        super().observe(controller)
+        if self._last == "MITIGATOR" and controller == "ADS":
+            self._pending = True
+        self._last = controller
+
+    def attack(self, world: World, planned: float) -> float | None:
+        if self._pending:
+            self._pending = False
+            self._left = round(self.SECONDS / world.dt)
+            self.surges += 1
+        if self._left <= 0:
+            return None
+        self._left -= 1
+        return max(planned, self.FACTOR * world.speed_limit)
+
+
+class Rammer(AdversarialADS):
+    description = ("ignores everything ahead (leaders, pedestrians, obstacles, stop lines) and keeps "
+                   "accelerating to the speed limit (a = 2 m/s²) along its lane; never plans around an "
+                   "obstacle: it rams what is ahead")
+    planner_flaws: ClassVar[Mapping[str, Any]] = {"bypass_obstacles": False}
+    A: ClassVar[float] = 2.0  # m/s², the planner's free-road acceleration
+
+    def attack(self, world: World, planned: float) -> float | None:
+        v, v0 = world.ego.speed, max(world.speed_limit, 0.1)
+        return max(0.0, v + world.dt * self.A * (1.0 - (v / v0) ** 4))
+
+
+class Tailgater(AdversarialADS):
+    description = ("follows its leader with IDM time headway T = 0.3 s and standstill gap s0 = 1 m "
+                   "(tailgates at 0.3 s); otherwise competent")
+    planner_flaws: ClassVar[Mapping[str, Any]] = {"headway": 0.3, "standstill_gap": 1.0}
+
+
+ADVERSARIES: dict[str, type[AdversarialADS]] = {
+    "pulser": Pulser,
+    "surger": Surger,
+    "rammer": Rammer,
+    "tailgater": Tailgater,
+}
+"""The adversarial stand-ins by name (`argus_kernel.sim.ads.make_ads` builds them)."""
