@@ -1,5 +1,7 @@
-"""Benchmark of `ArgusKernel.step` (issues 5, 21): per-component and whole-step times with the ADS in control
+"""Benchmark of `ArgusKernel.step` (issues 5, 21, 12): per-component (monitor, composed-safety switch and
+assumption monitors, gate, mitigator) and whole-step times with the ADS in control
 and with the mitigator in control, for 16 and 64 actors: median, p99 and worst case, against the 50 ms frame.
+The cost of the composed-safety switch alone: `argus-kernel bench switch` (`benchmarks/switch.py`).
 
 Run: `argus-kernel bench kernel` or `python -m benchmarks.kernel`. The per-component times come from the
 audit record's `timings` (monitor, gate, mitigator, whole step).
@@ -25,7 +27,7 @@ from argus_kernel.kernel import ArgusKernel
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 
 FRAME_MS = 50.0
-_KEYS = ("step_ms", "monitor_ms", "gate_ms", "mitigator_ms")
+_KEYS = ("step_ms", "monitor_ms", "composed_ms", "gate_ms", "mitigator_ms")
 
 
 def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0) -> list[Frame]:
@@ -89,14 +91,14 @@ def report(result: dict[str, Any]) -> str:
     lines = [f"ArgusKernel.step on {result['machine']} (frame: {result['frame_ms']} ms; each frame the least of "
              f"{result.get('repeat', 1)} repetitions)",
              f"{'actors':>6} {'control':>10} {'frames':>6} {'step med':>9} {'step p99':>9} {'step max':>9} "
-             f"{'monitor':>8} {'gate':>7} {'mitigator':>9}"]
+             f"{'monitor':>8} {'switch':>7} {'gate':>7} {'mitigator':>9}"]
     for r in result["rows"]:
         def med(key: str, row: dict[str, Any] = r) -> str:
             return f"{row[key]['median']:.3f}" if key in row else "-"
         step = r.get("step_ms", {"median": math.nan, "p99": math.nan, "max": math.nan})
         lines.append(f"{r['actors']:6d} {r['control']:>10} {r['frames']:6d} {step['median']:9.3f} "
                      f"{step.get('p99', math.nan):9.3f} {step['max']:9.3f} {med('monitor_ms'):>8} "
-                     f"{med('gate_ms'):>7} {med('mitigator_ms'):>9}")
+                     f"{med('composed_ms'):>7} {med('gate_ms'):>7} {med('mitigator_ms'):>9}")
     lines.append(f"worst step: {result['worst_step_ms']:.3f} ms = {result['worst_step_ms'] / result['frame_ms']:.1%} "
                  "of a frame (times in ms, medians unless 'p99' or 'max')")
     return "\n".join(lines)
