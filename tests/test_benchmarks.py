@@ -50,3 +50,13 @@ def test_enclosed_goal_is_found_without_a_whole_grid_search() -> None:
     plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
     assert plan.reroute.blocked and plan.reroute.expansions < 1000
 
+
+
+def test_G0_switch_bench_reports_on_off_difference_per_mode() -> None:
+    from benchmarks import switch as switch_bench
+
+    result = switch_bench.run(frames=12, actors=4, repeat=1, rounds=1)
+    assert [r["control"] for r in result["rows"]] == ["ADS", "MITIGATOR"]
+    for r in result["rows"]:
+        assert r["on_ms"] > 0 and r["off_ms"] > 0 and r["difference_ms"] == r["on_ms"] - r["off_ms"]
+    assert "on - off" in switch_bench.report(result)
