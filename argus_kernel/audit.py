@@ -1,17 +1,39 @@
-"""Append-only, hash-chained audit log in JSON Lines (issue 5; SPEC §1 `audit_path`) and its replay.
+"""Append-only, hash-chained audit log v2 in JSON Lines (docs/specification.md §6 revision 2; docs/kernel.md
+"Audit log and replay") and its replay.
 
-Line 1 is a header (the config, its digest, the format version); then one line per frame, each
-`{"type": "frame", "seq": n, "prev": <hash of the previous line>, "record": {...}, "hash": h}` with
-h = SHA-256(prev ‖ canonical JSON of the record); `kernel.reset()` writes a `{"type": "reset"}` line into
-the chain. Each line is written whole and flushed, so a crash loses at most the line being written.
+Lines (each written whole, then flushed):
 
-`replay(path)` re-executes the logged frames from the log alone and compares every decision bit for bit
-(canonical JSON of everything but the timings).
+* ``{"type": "header", "format", "software", "config", "config_digest", "mac", "segment", "prev", "hash"}``
+  opens a *segment*. A new kernel on an existing log appends a new segment whose ``prev`` is the last hash
+  of the file, so the segments form one chain (if the file ended in a torn line, the header records
+  ``"after_torn_line": true`` and starts on a fresh line).
+* ``{"type": "frame", "seq", "prev", "record", "timings", "hash"}``: one per `ArgusKernel.step`. The hash
+  covers ``seq`` and the record *without* its measurements (``timings``, ``overrun``), which sit beside it:
+  two runs of the same inputs give the same chain (the determinism comparison), and an edited timing is
+  not detected (it is a measurement, not a decision).
+* ``{"type": "reset", "seq", "prev", "hash"}`` for `kernel.reset()`.
+* ``{"type": "seal", "frames", "last", "prev", "hash"}`` on a clean `close()`.
+
+Hash: ``h = H(prev ‖ canonical JSON of the payload)`` with H = SHA-256, or HMAC-SHA256 under a key
+(``key=`` bytes, or the environment: ``ARGUS_AUDIT_KEY`` (the key as text) or ``ARGUS_AUDIT_KEY_FILE``
+(a file holding it)); the header says which (``mac``), never the key.
+
+Threat model: without a key the chain detects accidental corruption and edits by anyone who does not
+recompute the chain, but whoever can write the file can also forge a consistent one. With a key, forging
+or editing a log needs the key; deleting whole trailing segments or lines is still possible and shows as
+"unsealed". Nothing here protects the key itself.
+
+`replay(path, key=None)` checks the chain and re-executes every logged frame from the log alone, comparing
+each decision bit for bit; its outcome is one of ``sealed`` (OK), ``unsealed`` (every line verified, no
+seal at the end: a crash or a truncation), ``torn`` (the last line is incomplete: a crash while writing;
+everything before it verified), ``tampered`` (with the line), ``diverged`` (a decision differs), ``wrong
+key``, ``key required``, ``wrong version`` or ``unreadable``.
 """
 
 from __future__ import annotations
 
 import hashlib
+import hmac
 import json
 import os
 from dataclasses import dataclass
@@ -19,9 +41,10 @@ from typing import IO, Any
 
 from argus_kernel.config import KernelConfig
 
-__all__ = ["FORMAT", "AuditLog", "ReplayResult", "canonical", "replay"]
+__all__ = ["FORMAT", "AuditLog", "ReplayResult", "audit_key_from_env", "canonical", "replay"]
 
-FORMAT = "argus-kernel-audit/1"
+FORMAT = "argus-kernel-audit/2"
+_MEASURED = ("timings", "overrun")  # kept beside the record, outside the hash
 _VOLATILE = ("timings", "overrun", "frame")  # not part of the decision (the frame is the input)
 
 
@@ -30,19 +53,75 @@ def canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
 
 
-def _chain(prev: str, payload: Any) -> str:
-    return hashlib.sha256((prev + canonical(payload)).encode()).hexdigest()
+def audit_key_from_env() -> bytes | None:
+    """The HMAC key from ``ARGUS_AUDIT_KEY`` or the file named by ``ARGUS_AUDIT_KEY_FILE``, else None."""
+    text = os.environ.get("ARGUS_AUDIT_KEY")
+    if text:
+        return text.encode("utf-8")
+    name = os.environ.get("ARGUS_AUDIT_KEY_FILE")
+    if name:
+        with open(name, "rb") as fh:
+            return fh.read().strip()
+    return None
+
+
+def _chain(prev: str, payload: Any, key: bytes | None) -> str:
+    data = (prev + canonical(payload)).encode()
+    if key is None:
+        return hashlib.sha256(data).hexdigest()
+    return hmac.new(key, data, hashlib.sha256).hexdigest()
+
+
+def _software() -> str:
+    from argus_kernel import __version__
+
+    return f"argus_kernel {__version__}"
+
+
+def _tail(path: str) -> tuple[str | None, int, bool]:
+    """(last hash, number of segments, torn tail) of an existing log; (None, 0, False) for a new one."""
+    if not os.path.exists(path) or os.path.getsize(path) == 0:
+        return None, 0, False
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        text = fh.read()
+    torn = not text.endswith("\n")
+    lines = text.split("\n")
+    if torn:
+        lines = lines[:-1]
+    last, segments = None, 0
+    for line in lines:
+        if not line:
+            continue
+        try:
+            obj = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(obj, dict):
+            last = obj.get("hash", last)
+            segments += obj.get("type") == "header"
+    return last, segments, torn
 
 
 class AuditLog:
-    """Writer of one log file (see the module docstring)."""
+    """Writer of one log file (see the module docstring). Raises `OSError` when the file cannot be written;
+    the kernel catches it, records it and closes the log (SPEC §6 never raise)."""
 
-    def __init__(self, path: str, config: KernelConfig, *, fsync: bool = False) -> None:
+    def __init__(self, path: str, config: KernelConfig, *, fsync: bool = False, key: bytes | None = None) -> None:
+        self._key = key if key is not None else audit_key_from_env()
+        prev, segments, torn = _tail(path)
         self._fh: IO[str] | None = open(path, "a", encoding="utf-8")  # noqa: SIM115 - closed by close()
         self._fsync = fsync
         self._seq = 0
-        header = {"type": "header", "format": FORMAT, "config": config.to_json(), "config_digest": config.digest()}
-        self._prev = _chain("", header)
+        self._frames = 0
+        header: dict[str, Any] = {
+            "type": "header", "format": FORMAT, "software": _software(), "config": config.to_json(),
+            "config_digest": config.digest(), "mac": "hmac-sha256" if self._key is not None else "sha256",
+            "segment": segments + 1, "prev": prev or "",
+        }
+        if torn:
+            header["after_torn_line"] = True
+            self._fh.write("\n")
+        self._prev = _chain(prev or "", header, self._key)
         self._write({**header, "hash": self._prev})
 
     def _write(self, obj: dict[str, Any]) -> None:
@@ -55,20 +134,35 @@ class AuditLog:
 
     def append(self, record: dict[str, Any]) -> None:
         self._seq += 1
-        h = _chain(self._prev, {"seq": self._seq, "record": record})
-        self._write({"type": "frame", "seq": self._seq, "prev": self._prev, "record": record, "hash": h})
+        self._frames += 1
+        decided = {k: v for k, v in record.items() if k not in _MEASURED}
+        measured = {k: record[k] for k in _MEASURED if k in record}
+        h = _chain(self._prev, {"seq": self._seq, "record": decided}, self._key)
+        self._write({"type": "frame", "seq": self._seq, "prev": self._prev, "record": decided,
+                     "measured": measured, "hash": h})
         self._prev = h
 
     def mark_reset(self) -> None:
         self._seq += 1
-        h = _chain(self._prev, {"seq": self._seq, "reset": True})
+        h = _chain(self._prev, {"seq": self._seq, "reset": True}, self._key)
         self._write({"type": "reset", "seq": self._seq, "prev": self._prev, "hash": h})
         self._prev = h
 
     def close(self) -> None:
+        """Write the seal (frame count and last hash) and close; idempotent."""
         if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+            try:
+                seal = {"type": "seal", "frames": self._frames, "last": self._prev, "prev": self._prev}
+                self._write({**seal, "hash": _chain(self._prev, seal, self._key)})
+            finally:
+                fh, self._fh = self._fh, None
+                fh.close()
+
+    def abandon(self) -> None:
+        """Close without a seal (after a write failure: the log then replays as unsealed)."""
+        if self._fh is not None:
+            fh, self._fh = self._fh, None
+            fh.close()
 
 
 @dataclass
@@ -77,54 +171,108 @@ class ReplayResult:
     frames: int
     message: str
     line: int | None = None  # 1-based line number of the first diverging / tampered record
+    #: sealed | unsealed | torn | tampered | diverged | wrong key | key required | wrong version | unreadable
+    outcome: str = ""
 
 
 def _decision_view(record: dict[str, Any]) -> str:
     return canonical({k: v for k, v in record.items() if k not in _VOLATILE})
 
 
-def replay(path: str) -> ReplayResult:
-    """Check the hash chain and re-execute every frame; the first problem is reported with its line."""
+def replay(path: str, key: bytes | None = None) -> ReplayResult:
+    """Check the chain of every segment and re-execute every frame (module docstring)."""
     from argus_kernel.kernel import ArgusKernel
     from argus_kernel.scene import Frame
 
-    with open(path, encoding="utf-8") as fh:
-        lines = fh.read().split("\n")
-    if lines and lines[-1] == "":
+    key = key if key is not None else audit_key_from_env()
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        text = fh.read()
+    torn = bool(text) and not text.endswith("\n")
+    lines = text.split("\n")
+    if not torn and lines and lines[-1] == "":
         lines.pop()
-    if not lines:
-        return ReplayResult(False, 0, "empty log", 1)
-    try:
-        header = json.loads(lines[0])
-        claimed = header.pop("hash")
-        if header.get("type") != "header" or _chain("", header) != claimed:
-            return ReplayResult(False, 0, "header hash mismatch (tampered header)", 1)
-        config = KernelConfig.from_json(header["config"])
-    except Exception as err:
-        return ReplayResult(False, 0, f"unreadable header: {err}", 1)
-    kernel = ArgusKernel(config)
-    prev, frames = claimed, 0
-    for n, line in enumerate(lines[1:], start=2):
+    if not lines or lines == [""]:
+        return ReplayResult(False, 0, "empty log", 1, "unreadable")
+    prev, frames, sealed = "", 0, False
+    kernel: ArgusKernel | None = None
+    kernel_key: bytes | None = None
+    notes: list[str] = []
+    last = len(lines)
+    for n, line in enumerate(lines, start=1):
+        if torn and n == last:
+            return ReplayResult(False, frames, f"torn last line (crash): {frames} frames verified before it", n,
+                                "torn")
+        if not line:  # the fresh line after a torn one: the next header says so
+            continue
         try:
             obj = json.loads(line)
+        except ValueError:
+            nxt = lines[n] if n < last else ""
+            if '"after_torn_line":true' in nxt and '"type":"header"' in nxt:
+                notes.append(f"torn line {n} (a crash), then a new segment")
+                continue
+            return ReplayResult(False, frames, f"line {n} is not JSON (tampered)", n, "tampered")
+        try:
             h = obj.pop("hash")
+            kind = obj.get("type")
+            if kind == "header":
+                if obj.get("format") != FORMAT:
+                    return ReplayResult(False, frames, f"wrong version: format {obj.get('format')!r}, this replay "
+                                        f"reads {FORMAT!r}", n, "wrong version")
+                mac = obj.get("mac")
+                if mac == "hmac-sha256" and key is None:
+                    return ReplayResult(False, frames, "key required: the log is keyed (HMAC-SHA256)", n,
+                                        "key required")
+                use = key if mac == "hmac-sha256" else None
+                if obj.get("prev", "") != prev:
+                    return ReplayResult(False, frames, "segment does not continue the chain (tampered or "
+                                        "spliced)", n, "tampered")
+                if _chain(prev, obj, use) != h:
+                    if mac == "hmac-sha256" and n == 1:
+                        return ReplayResult(False, frames, "wrong key (or tampered header)", n, "wrong key")
+                    return ReplayResult(False, frames, "header hash mismatch (tampered header)", n, "tampered")
+                config = KernelConfig.from_json(obj["config"])
+                if config.digest() != obj.get("config_digest"):
+                    return ReplayResult(False, frames, "config digest does not match the config (tampered)", n,
+                                        "tampered")
+                kernel = ArgusKernel(config)  # a new segment: a new kernel, as when it was written
+                kernel_key = use
+                prev, sealed = h, False
+                continue
+            if kernel is None:
+                return ReplayResult(False, frames, "record before any header", n, "unreadable")
+            if sealed:
+                return ReplayResult(False, frames, "line after the seal (tampered)", n, "tampered")
             if obj.get("prev") != prev:
-                return ReplayResult(False, frames, "chain broken (record removed, reordered or edited)", n)
-            if obj["type"] == "frame":
-                expect = _chain(prev, {"seq": obj["seq"], "record": obj["record"]})
+                return ReplayResult(False, frames, "chain broken (record removed, reordered or edited)", n,
+                                    "tampered")
+            if kind == "frame":
+                expect = _chain(prev, {"seq": obj["seq"], "record": obj["record"]}, kernel_key)
+            elif kind == "reset":
+                expect = _chain(prev, {"seq": obj["seq"], "reset": True}, kernel_key)
+            elif kind == "seal":
+                expect = _chain(prev, obj, kernel_key)
             else:
-                expect = _chain(prev, {"seq": obj["seq"], "reset": True})
+                return ReplayResult(False, frames, f"unknown line type {kind!r}", n, "tampered")
             if expect != h:
-                return ReplayResult(False, frames, "record hash mismatch (tampered record)", n)
+                return ReplayResult(False, frames, "record hash mismatch (tampered record)", n, "tampered")
             prev = h
-            if obj["type"] == "reset":
+            if kind == "seal":
+                sealed = True
+                continue
+            if kind == "reset":
                 kernel.reset()
                 continue
             logged = obj["record"]
-            decision = kernel.step(Frame.from_json(logged["frame"]))
+            raw = logged.get("frame")
+            decision = kernel.step(Frame.from_json(raw) if raw is not None else raw)  # type: ignore[arg-type]
         except Exception as err:
-            return ReplayResult(False, frames, f"unreadable record: {type(err).__name__}: {err}", n)
+            return ReplayResult(False, frames, f"unreadable record: {type(err).__name__}: {err}", n, "unreadable")
         frames += 1
         if _decision_view(decision.record) != _decision_view(logged):
-            return ReplayResult(False, frames, "decision diverges from the logged one", n)
-    return ReplayResult(True, frames, f"{frames} frames replayed bit-identically")
+            return ReplayResult(False, frames, "decision diverges from the logged one", n, "diverged")
+    extra = f" ({'; '.join(notes)})" if notes else ""
+    if sealed:
+        return ReplayResult(True, frames, f"sealed: {frames} frames replayed bit-identically{extra}", None, "sealed")
+    return ReplayResult(False, frames, f"unsealed: {frames} frames verified (no seal: a crash or a truncation)"
+                        f"{extra}", None, "unsealed")

@@ -133,9 +133,15 @@ def _replay(args: argparse.Namespace) -> int:
     if not Path(args.log).is_file():
         raise CLIError(f"{args.log}: no such audit log")
 
-    result = replay(args.log)
+    key = None
+    if args.key_file:
+        try:
+            key = Path(args.key_file).read_bytes().strip()
+        except OSError as err:
+            raise CLIError(f"{args.key_file}: cannot read the key ({err.strerror})") from None
+    result = replay(args.log, key=key)
     where = f" (line {result.line})" if result.line is not None else ""
-    print(f"{'OK' if result.ok else 'FAIL'}: {result.message}{where}")
+    print(f"{'OK' if result.ok else 'FAIL'} [{result.outcome}]: {result.message}{where}")
     return 0 if result.ok else 1
 
 
@@ -202,8 +208,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--assumptions", action="store_true",
                    help="also list every claim's assumptions and what it does not cover")
     v.set_defaults(func=_verify)
-    r = sub.add_parser("replay", help="re-execute an audit log and check it is bit-identical and untampered")
+    r = sub.add_parser("replay", help="re-execute an audit log: sealed, unsealed, torn, tampered, wrong key or "
+                       "wrong version (docs/kernel.md)")
     r.add_argument("log", help="the JSON Lines audit log written with ArgusKernel(audit_path=...)")
+    r.add_argument("--key-file", help="the HMAC-SHA256 key of a keyed log (default: ARGUS_AUDIT_KEY / "
+                   "ARGUS_AUDIT_KEY_FILE)")
     r.set_defaults(func=_replay)
     b = sub.add_parser("bench", help="run a shipped benchmark")
     b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS])

@@ -22,8 +22,10 @@ Timings are measured for the record only; no decision reads the clock.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
+import threading
 import time
 from collections.abc import Callable
 from types import TracebackType
@@ -49,6 +51,7 @@ from argus_kernel.gate import TakeoverGate
 from argus_kernel.leaders import corridor_gap_bound, find_leaders
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor, recovery_flags
+from argus_kernel.ranges import LIMITS, range_errors
 from argus_kernel.scene import (
     ActorKind,
     Decision,
@@ -64,7 +67,7 @@ from argus_kernel.scene import (
 
 __all__ = ["ArgusKernel", "frame_input_errors"]
 
-_ABSURD = 1e6  # |coordinate| beyond 1000 km is treated as an input error
+_ABSURD = LIMITS.coordinate  # |coordinate| beyond 1000 km is an input error (argus_kernel/ranges.py)
 
 
 _KIND_STR = tuple((kind, str(kind)) for kind in ActorKind)
@@ -153,31 +156,40 @@ def frame_digest(frame: Frame, table: np.ndarray | None = None) -> str:
 
 def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf,
                        table: np.ndarray | None = None) -> list[str]:
-    """Every reason this frame is not usable (SPEC §6), each naming the field. ``table``: `actor_table`."""
+    """Every reason this frame is not usable (SPEC §6), each naming the field. ``table``: `actor_table`.
+    ``last_t`` is not used since revision 2: sequencing (SPEC §6) is the kernel's (`ArgusKernel.step`)."""
     if not isinstance(frame, Frame):
         return [f"frame: must be a Frame, got {type(frame).__name__}"]
     errors = [] if _fast_valid(frame, table) else list(frame.problems("frame"))
-    if last_t is not None and isinstance(frame.t, int) and frame.t != last_t + 1:
-        errors.append(f"frame.t: must be {last_t + 1} (consecutive), got {frame.t}")
-    coords = [("frame.ego", frame.ego.x, frame.ego.y)]
-    far = None
-    if table is not None and table.shape[0] == len(frame.scene.actors):
-        xy = np.abs(table[:, :2])
-        far = np.flatnonzero(np.isfinite(xy).all(axis=1) & (xy.max(axis=1, initial=0.0) > _ABSURD)).tolist()
-    acts = frame.scene.actors
-    coords += [(f"frame.scene.actors[{j}]", acts[j].x, acts[j].y) for j in (range(len(acts)) if far is None else far)]
-    for where, x, y in coords:
-        if math.isfinite(x) and math.isfinite(y) and max(abs(x), abs(y)) > _ABSURD:
-            errors.append(f"{where}: coordinates beyond {_ABSURD:g} m are absurd, got ({x!r}, {y!r})")
-    wps = frame.ads.waypoints
-    if wps.size and np.isfinite(wps).all() and float(np.abs(wps).max()) > _ABSURD:
-        errors.append(f"frame.ads.waypoints: coordinates beyond {_ABSURD:g} m are absurd")
-    speeds = frame.ads.speeds()
-    if speeds.size and np.isfinite(speeds).all() and float(speeds.max()) > max_speed:
-        errors.append(f"frame.ads.speed: above v_max = {max_speed:g} m/s, got {float(speeds.max())!r}")
-    if math.isfinite(frame.ego.speed) and frame.ego.speed > max_speed:
-        errors.append(f"frame.ego.speed: above v_max = {max_speed:g} m/s, got {frame.ego.speed!r}")
+    scene = frame.scene
+    bounds = scene.road_boundaries if isinstance(scene, Scene) else ()
+    errors += range_errors(frame.ego, frame.ads.waypoints, frame.ads.speeds(), table,
+                           len(scene.actors), len(scene.stop_signals), tuple(bounds), frame.nav_point,
+                           scene.speed_limit, max_speed)
     return errors
+
+
+def _finite_prediction(result: Any) -> bool:
+    """Whether the monitor's predicted ego and actor boxes are finite (SPEC §6 fail closed)."""
+    e, a = result.ego, result.actors
+    return bool(np.isfinite(e.x).all() and np.isfinite(e.y).all() and np.isfinite(a.x).all()
+                and np.isfinite(a.y).all())
+
+
+def _owned(traj: Trajectory) -> Trajectory:
+    """A copy of ``traj`` whose arrays belong to the decision (read-only; SPEC §6: the caller changing its
+    arrays after `step` must not change the decision)."""
+    wp = np.array(traj.waypoints, dtype=np.float64, copy=True)
+    wp.flags.writeable = False
+    speed: float | np.ndarray = traj.speed
+    if isinstance(speed, np.ndarray):
+        speed = np.array(speed, dtype=np.float64, copy=True)
+        speed.flags.writeable = False
+    out = object.__new__(Trajectory)
+    object.__setattr__(out, "waypoints", wp)
+    object.__setattr__(out, "speed", speed)
+    object.__setattr__(out, "_issues", traj._issues)
+    return out
 
 
 def _speed_list(traj: Trajectory) -> list[float] | float:
@@ -189,7 +201,7 @@ class ArgusKernel:
     """The runtime safety kernel (SPEC §1): `step(frame) -> Decision`, `reset()`, `close()`."""
 
     def __init__(self, config: KernelConfig | None = None, *, strict: bool = False,
-                 audit_path: str | None = None) -> None:
+                 audit_path: str | None = None, audit_key: bytes | None = None) -> None:
         self.config = config if config is not None else KernelConfig()
         self.strict = strict
         self.gate = TakeoverGate.from_config(self.config)
@@ -199,7 +211,11 @@ class ArgusKernel:
         self._first = True
         self._obs: Observation | None = None  # the assumption monitors' memory (previous frame)
         self._cmd_before: float | None = None  # the command dispatched two frames ago
-        self._log = AuditLog(audit_path, self.config) if audit_path is not None else None
+        self._pose: tuple[float, float, float, float] | None = None  # last known good (x, y, heading, speed)
+        self._lock = threading.Lock()  # one kernel serves one vehicle: concurrent steps are serialised
+        self.audit_ok = True  # False once an audit write failed (the log is then closed; decisions go on)
+        # audit_key: HMAC-SHA256 key of the log (default: ARGUS_AUDIT_KEY / ARGUS_AUDIT_KEY_FILE, else none)
+        self._log = AuditLog(audit_path, self.config, key=audit_key) if audit_path is not None else None
 
     # -- lifecycle ----------------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -210,12 +226,29 @@ class ArgusKernel:
         self._first = True
         self._obs = None
         self._cmd_before = None
+        self._pose = None
         if self._log is not None:
-            self._log.mark_reset()
+            try:
+                self._log.mark_reset()
+            except Exception as err:  # never raise for I/O (SPEC §6)
+                self._audit_failed(err)
 
     def close(self) -> None:
         if self._log is not None:
-            self._log.close()
+            try:
+                self._log.close()
+            except Exception as err:  # never raise for I/O (SPEC §6)
+                self._audit_failed(err)
+
+    def _audit_failed(self, err: BaseException) -> str:
+        """An audit write failed: note it on the kernel, close the log so that what was written still
+        replays, and return the reason for the record."""
+        self.audit_ok = False
+        log, self._log = self._log, None
+        if log is not None:
+            with contextlib.suppress(Exception):  # already failing: no seal, what was written replays as unsealed
+                log.abandon()
+        return f"audit log: {type(err).__name__}: {err}; the log is closed, decisions continue"
 
     def __enter__(self) -> ArgusKernel:
         return self
@@ -225,12 +258,19 @@ class ArgusKernel:
         self.close()
 
     # -- one frame ----------------------------------------------------------------------------------------
-    def _stop_trajectory(self, frame: Frame) -> Trajectory:
+    def _stop_trajectory(self, frame: Frame | None) -> Trajectory:
         """The fail-safe stop: straight along the ego's heading, speed command `STOP_COMMAND` (0, inside
-        every envelope)."""
-        ego = frame.ego
-        ok = all(math.isfinite(q) for q in (ego.x, ego.y, ego.heading))
-        x, y, h = (ego.x, ego.y, ego.heading) if ok else (0.0, 0.0, 0.0)
+        every envelope). Each pose field comes from this frame if it is finite, else from the last frame
+        with a good ego state, else 0 (SPEC §6: stop from what is known; the record says which)."""
+        known = self._pose or (0.0, 0.0, 0.0, 0.0)
+        vals = []
+        for i, name in enumerate(("x", "y", "heading")):
+            try:
+                q = float(getattr(frame.ego, name)) if frame is not None else math.nan
+            except Exception:  # hostile or missing ego
+                q = math.nan
+            vals.append(q if math.isfinite(q) and abs(q) <= _ABSURD else known[i])
+        x, y, h = vals
         return Trajectory([(x + k * math.cos(h), y + k * math.sin(h)) for k in (1.0, 2.0, 3.0)], STOP_COMMAND)
 
     def _dispatch(self, flags: HazardFlags, input_errors: bool, plan: Callable[[], bool]) -> int:
@@ -293,16 +333,76 @@ class ArgusKernel:
                         "leaders": len(leaders), "switch": switch}
 
     def step(self, frame: Frame) -> Decision:
-        """Evaluate, gate and dispatch one frame (see the module docstring)."""
+        """Evaluate, gate and dispatch one frame (see the module docstring). Concurrent calls on one kernel
+        are serialised. In the default mode nothing escapes: an exception from anywhere (a hostile input
+        object, arithmetic, memory) gives the fail-safe stop with the reason recorded; strict mode raises
+        `InputError` for it instead (SPEC §6)."""
+        with self._lock:
+            try:
+                return self._step(frame)
+            except InputError:
+                raise
+            except Exception as err:
+                if self.strict:
+                    raise InputError([f"frame: unusable ({type(err).__name__}: {err})"]) from err
+                return self._fail_safe(frame, f"internal: {type(err).__name__}: {err}", step_gate=False)
+
+    def _fail_safe(self, frame: object, reason: str, *, step_gate: bool) -> Decision:
+        """A stop decision for a frame the kernel cannot use (nothing of its state changes unless
+        ``step_gate``: the gate is then fed hazard flags, as for any frame with input errors)."""
+        t = getattr(frame, "t", None) if isinstance(frame, Frame) else None
+        t = t if isinstance(t, int) and not isinstance(t, bool) else None
+        flags = HazardFlags(collision=True, signal=True, stall=False, imminent=self.config.composed_safety)
+        if step_gate:
+            self.gate.step(flags)
+        trajectory = self._stop_trajectory(frame if isinstance(frame, Frame) else None)
+        record: dict[str, Any] = {
+            "t": t, "input_errors": [reason], "flags": {"collision": True, "signal": True, "stall": False,
+                                                        "imminent": flags.imminent},
+            "collision_frame": None, "controller": Control.MITIGATOR.name, "gate": self.gate.snapshot().to_json(),
+            "reasons": [reason, "fail-safe: conservative stop trajectory"], "monitor": None, "mitigator": None,
+            "trajectory": trajectory.to_json(), "source": SOURCE_NAMES[FROM_STOP], "rejected": not step_gate,
+        }
+        if self._log is not None:  # replay needs the input
+            try:
+                record["frame"] = frame.to_json() if isinstance(frame, Frame) else None
+            except Exception:  # a frame too broken to serialise
+                record["frame"] = None
+        self._append(record)
+        return Decision(Control.MITIGATOR, trajectory, flags, None, record)
+
+    def _append(self, record: dict[str, Any]) -> None:
+        """Write the record to the audit log; a failure is recorded, never raised (SPEC §6)."""
+        if self._log is None:
+            return
+        try:
+            self._log.append(record)
+        except Exception as err:
+            record.setdefault("reasons", []).append(self._audit_failed(err))
+            record["audit_ok"] = False
+
+    def _step(self, frame: Frame) -> Decision:
         t_start = time.perf_counter_ns()
         cfg = self.config
-        table = actor_table(frame) if isinstance(frame, Frame) else None
+        usable = isinstance(frame, Frame)
+        t_ok = usable and isinstance(frame.t, int) and not isinstance(frame.t, bool) and 0 <= frame.t < 2**63
+        if t_ok and self._last_t is not None and frame.t <= self._last_t:
+            # SPEC §6 sequencing: a frame not after the last accepted one changes nothing
+            why = f"frame.t: must be > {self._last_t} (the last accepted frame), got {frame.t}: rejected"
+            if self.strict:
+                raise InputError([why])
+            return self._fail_safe(frame, why, step_gate=False)
+        gap = frame.t - self._last_t - 1 if t_ok and self._last_t is not None else 0
+        if gap > 0:  # accepted; what needs consecutive frames starts over
+            self.monitor.forget_history()
+            self._obs, self._cmd_before = None, None
+        table = actor_table(frame) if usable else None
         errors = frame_input_errors(frame, self._last_t, cfg.max_speed, table)
         if errors and self.strict:
             raise InputError(errors)
-        if not isinstance(frame, Frame):  # nothing of it is usable
+        if not usable:  # nothing of it is usable
             t_next = self._last_t + 1 if self._last_t is not None else 0
-            frame = Frame(t_next, None, None, None, None)
+            frame = Frame(t_next, None, None, None, None)  # type: ignore[arg-type]  # the fail-safe empty frame
         timings: dict[str, float] = {}
         reasons: list[str] = []
         result = None
@@ -319,6 +419,11 @@ class ArgusKernel:
             flags = recovery_flags(frame, result, cfg)
             if flags != result.flags:
                 reasons.append("recovery_strict: the ADS trajectory is not yet safe to return to")
+        if result is not None and not errors and not _finite_prediction(result):
+            # SPEC §6: a non-finite value produced inside the computation from finite inputs is a hazard,
+            # never "no collision"
+            flags = hazardous
+            reasons.append("monitor: non-finite prediction from finite inputs: counted as a hazard (fail closed)")
         composed: dict[str, Any] | None = None
         assumptions: list[dict[str, str]] = []
         vehicles: tuple[tuple[int | str, float], ...] = ()
@@ -373,13 +478,16 @@ class ArgusKernel:
         if gate_control is Control.MITIGATOR:
             reasons.append("takeover gate: mitigator in control")
         if source == FROM_ADS:
-            trajectory = frame.ads
+            trajectory = _owned(frame.ads)
         elif source == FROM_PLAN and planned is not None:
             trajectory = planned
         else:
             trajectory = self._stop_trajectory(frame)
-        if isinstance(frame.t, int):
-            self._last_t = frame.t if self._last_t is None or not errors else max(self._last_t + 1, frame.t)
+        if t_ok:
+            self._last_t = frame.t
+        if not errors:
+            ego = frame.ego
+            self._pose = (ego.x, ego.y, ego.heading, ego.speed)
         self._remember(frame, errors, trajectory, vehicles)
         collision_frame = result.collision_frame if result is not None else None
         record = self._record(frame, errors, flags, collision_frame, controller, trajectory, reasons, result,
@@ -393,8 +501,10 @@ class ArgusKernel:
         timings["step_ms"] = (time.perf_counter_ns() - t_start) / 1e6
         record["timings"] = timings
         record["overrun"] = timings["step_ms"] > cfg.frame_budget_ms
-        if self._log is not None:
-            self._log.append(record)
+        if gap > 0:
+            record["gap"] = gap
+            reasons.append(f"frame gap: {gap} frame(s) missing; actor histories and C^(t-1) start over")
+        self._append(record)
         self._first = False
         return Decision(controller, trajectory, flags, collision_frame, record)
 

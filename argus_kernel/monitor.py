@@ -139,6 +139,12 @@ class HazardMonitor:
         self._prev_c: int | None = None
         self._obeyed: set[int | str] = set()
 
+    def forget_history(self) -> None:
+        """After a gap in the frames (SPEC §6 sequencing): forget what needs consecutive frames (the actors'
+        previous states, C^{t−1}); the stop signs already obeyed stay obeyed."""
+        self._prev = {}
+        self._prev_c = None
+
     # -- the state the gate's caller may audit ------------------------------------------------------------
     def state_json(self) -> dict[str, Any]:
         return {

@@ -117,6 +117,8 @@ def _real(value: object) -> tuple[float, str | None]:
             return float(value), None
         except OverflowError:
             return math.nan, f"must be representable as a float, got {_brief(value)}"
+        except Exception as err:  # fail-safe: a subclass whose __float__ raises
+            return math.nan, f"must be a real number, its conversion raised {type(err).__name__}"
     return math.nan, f"must be a real number, got {type(value).__name__}"
 
 

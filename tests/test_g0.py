@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 
@@ -92,7 +93,8 @@ def test_G0_the_dispatched_command_is_the_one_of_its_source() -> None:
         sent = ads_command(d.trajectory.speeds().tolist())
         src = d.record["source"]
         if src == "ads":
-            assert d.trajectory is f.ads
+            assert d.trajectory is not f.ads and np.array_equal(d.trajectory.waypoints, f.ads.waypoints)
+            assert d.trajectory.speed == f.ads.speed
         elif src == "stop":
             assert sent == STOP_COMMAND
         else:

@@ -82,15 +82,33 @@ def test_strict_mode_raises_InputError_naming_the_field(name: str) -> None:
     assert "frame." in str(err.value)
 
 
-def test_non_consecutive_t_is_an_input_error() -> None:
+def test_a_frame_not_after_the_last_accepted_is_rejected_without_changing_state() -> None:
+    """SPEC §6 sequencing (issue 13): 0, 1, 2, 2, 3 — the duplicate gets the fail-safe stop, 3 is accepted."""
     k = ArgusKernel()
-    k.step(frame(0))
+    for t in (0, 1, 2):
+        assert k.step(frame(t)).controller is Control.ADS
+    snap = (k.gate.snapshot(), k.monitor.state_json(), k._last_t)
     d = k.step(frame(2))
-    assert any("frame.t" in e for e in d.record["input_errors"]) and d.controller is Control.MITIGATOR
+    assert d.record["rejected"] and d.controller is Control.MITIGATOR and "frame.t" in d.record["input_errors"][0]
+    assert (k.gate.snapshot(), k.monitor.state_json(), k._last_t) == snap
+    d = k.step(frame(3))
+    assert d.controller is Control.ADS and not d.record["input_errors"]
+    assert k.step(frame(1)).record["rejected"]  # late
     with pytest.raises(InputError, match=r"frame\.t"):
         s = ArgusKernel(strict=True)
         s.step(frame(0))
-        s.step(frame(5))
+        s.step(frame(0))
+
+
+def test_a_gap_is_accepted_recorded_and_restarts_the_histories() -> None:
+    k = ArgusKernel()
+    k.step(frame(0))
+    d = k.step(frame(5))
+    assert d.record["gap"] == 4 and not d.record["input_errors"] and d.controller is Control.ADS
+    assert any("frame gap" in r for r in d.record["reasons"])
+    s = ArgusKernel(strict=True)
+    s.step(frame(0))
+    assert s.step(frame(7)).record["gap"] == 6
 
 
 def test_not_a_frame_at_all() -> None:
