@@ -39,9 +39,41 @@ from argus_kernel.scene import (
 )
 
 __all__ = [
-    "actors", "ads_trajectories", "ego_states", "flag_streams", "frame_sequences", "frames", "hostile_frames",
-    "scenes", "stop_signals",
+    "HOSTILE_OBJECT_KINDS", "HostileObject", "actors", "ads_trajectories", "ego_states", "flag_streams",
+    "frame_sequences", "frames", "hostile_frames", "hostile_object_frame", "hostile_object_frames", "scenes",
+    "stop_signals",
 ]
+
+
+class HostileObject:
+    """Stands in for an ego, a scene, an actor, a trajectory or a nav point whose every attribute read
+    raises (a crashed perception adapter); ``error`` is the exception type raised."""
+
+    def __init__(self, error: type[Exception] = RuntimeError) -> None:
+        object.__setattr__(self, "_error", error)
+
+    def __getattr__(self, name: str) -> object:
+        raise object.__getattribute__(self, "_error")(f"hostile read of {name}")
+
+
+class _RaisingFloat(float):
+    """A float whose conversion and hash raise."""
+
+    def __float__(self) -> float:
+        raise TypeError("hostile __float__")
+
+    def __hash__(self) -> int:
+        raise TypeError("hostile __hash__")
+
+
+class _RaisingId:
+    """An id whose hash and comparison raise."""
+
+    def __hash__(self) -> int:
+        raise RuntimeError("hostile id __hash__")
+
+    def __eq__(self, other: object) -> bool:
+        raise RuntimeError("hostile id __eq__")
 
 _coord = st.floats(-80.0, 80.0, allow_nan=False)
 _angle = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -165,3 +197,55 @@ def flag_streams(max_size: int = 200) -> st.SearchStrategy[list[HazardFlags]]:
     return st.lists(st.one_of(quiet, burst), max_size=max(1, max_size // 4)).map(
         lambda parts: [f for part in parts for f in part][:max_size]
     )
+
+
+_ERRORS = st.sampled_from([RuntimeError, TypeError, ValueError, AttributeError, MemoryError, RecursionError,
+                           OverflowError, ZeroDivisionError, KeyError])
+
+
+_ERROR_TYPES: tuple[type[Exception], ...] = (RuntimeError, TypeError, ValueError, AttributeError, MemoryError,
+                                           RecursionError, OverflowError, ZeroDivisionError, KeyError)
+HOSTILE_OBJECT_KINDS = 9
+"""The number of hostile-object variants `hostile_object_frame` builds (0 … 8)."""
+
+
+def hostile_object_frame(base: Frame, t: int, kind: int, error: int = 0, big: float = 1e300) -> object:
+    """Variant ``kind`` (0 … `HOSTILE_OBJECT_KINDS` − 1) of ``base`` at frame ``t``, with hostile *objects*,
+    not only values (issue 13): attribute reads that raise (``_ERROR_TYPES[error]``), a float whose
+    conversion or hash raises, an id whose hash raises, finite but absurd values (sizes ``big``, a nav point
+    1,000 km away), 1,001 waypoints. A plain function, so long runs need few hypothesis draws."""
+    e = base.ego
+    err = _ERROR_TYPES[error % len(_ERROR_TYPES)]
+    if kind == 0:
+        return Frame(t, HostileObject(err), base.ads, base.scene, base.nav_point)  # type: ignore[arg-type]
+    if kind == 1:
+        return Frame(t, e, HostileObject(err), base.scene, base.nav_point)  # type: ignore[arg-type]
+    if kind == 2:
+        return Frame(t, e, base.ads, HostileObject(err), base.nav_point)  # type: ignore[arg-type]
+    if kind == 3:
+        return Frame(t, e, base.ads, Scene((HostileObject(err),)), base.nav_point)  # type: ignore[arg-type]
+    if kind == 4:
+        return Frame(t, e, base.ads, base.scene, HostileObject(err))  # type: ignore[arg-type]
+    if kind == 5:
+        return Frame(t, EgoState(_RaisingFloat(e.x), e.y, e.heading, e.speed), base.ads, base.scene, base.nav_point)
+    if kind == 6:
+        a = Actor(_RaisingId(), ActorKind.VEHICLE, e.x + 10.0, e.y, 0.0, 3.0, 4.5, 2.0)  # type: ignore[arg-type]
+        return Frame(t, e, base.ads, Scene((a,)), base.nav_point)
+    if kind == 7:
+        a = Actor(3, ActorKind.VEHICLE, e.x + 20.0, e.y, 0.0, big, big, 2.0)
+        return Frame(t, EgoState(e.x, e.y, e.heading, e.speed, big, 2.1), base.ads, Scene((a,)),
+                     NavPoint(e.x + 1e6 - 1.0, e.y, 0.0))
+    n = 1_001
+    wps = np.column_stack([e.x + np.linspace(1.0, 2.0e3, n), np.full(n, e.y)])
+    return Frame(t, e, Trajectory(wps, 5.0), base.scene, base.nav_point)
+
+
+@st.composite
+def hostile_object_frames(draw: st.DrawFn, t: int = 0) -> object:
+    """One frame from `hostile_object_frame` (any variant, any error type, absurd sizes), or any of
+    `hostile_frames`."""
+    kind = draw(st.integers(0, HOSTILE_OBJECT_KINDS))
+    if kind == HOSTILE_OBJECT_KINDS:
+        return draw(hostile_frames(t))
+    return hostile_object_frame(draw(frames(t)), t, kind, draw(st.integers(0, len(_ERROR_TYPES) - 1)),
+                                draw(st.sampled_from([1e300, 1e150, 1e5, 5e3])))

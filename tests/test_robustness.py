@@ -4,6 +4,7 @@ known, decisions that own their trajectories, serialised concurrent steps."""
 
 from __future__ import annotations
 
+import contextlib
 import threading
 from pathlib import Path
 from typing import Any
@@ -210,3 +211,65 @@ def test_a_non_finite_prediction_from_finite_inputs_counts_as_a_hazard(monkeypat
     d = ArgusKernel().step(frame(0, scene=Scene((Actor(1, ActorKind.VEHICLE, 60.0, 3.5, 0.0, 5.0, 4.9, 2.1),),
                                                 (), BOUNDS, 13.9)))
     assert d.flags.collision and any("non-finite prediction" in r for r in d.record["reasons"])
+
+
+HOSTILE_FRAMES = [0]
+
+
+def _finite(decision: Any) -> None:
+    traj = decision.trajectory
+    speeds = np.atleast_1d(np.asarray(traj.speed, dtype=float))
+    assert traj.waypoints.shape[0] > 0 and np.isfinite(traj.waypoints).all()
+    assert np.isfinite(speeds).all() and (speeds >= 0).all()
+
+
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from argus_kernel.testing import HOSTILE_OBJECT_KINDS, frames, hostile_frames, hostile_object_frame  # noqa: E402
+from properties.profiles import scaled_settings  # noqa: E402
+
+
+@st.composite
+def _hostile_runs(draw: st.DrawFn) -> list[object]:
+    """25 frames around one drawn valid frame: each step a hostile-object variant, a hostile value frame,
+    the valid frame itself, or a duplicate / late / gapped t (few draws per step: long runs stay cheap)."""
+    base = draw(frames(0))
+    bad_values = [draw(hostile_frames(0)) for _ in range(2)]
+    out: list[object] = []
+    t = 0
+    for _ in range(25):
+        kind = draw(st.integers(0, HOSTILE_OBJECT_KINDS + 3))
+        t += draw(st.sampled_from([1, 1, 1, 0, -1, 3]))
+        tt = max(t, 0)
+        if kind < HOSTILE_OBJECT_KINDS:
+            out.append(hostile_object_frame(base, tt, kind, draw(st.integers(0, 8)),
+                                            draw(st.sampled_from([1e300, 1e150, 1e5, 5e3]))))
+        elif kind == HOSTILE_OBJECT_KINDS:
+            out.append(bad_values[0])
+        elif kind == HOSTILE_OBJECT_KINDS + 1:
+            out.append(bad_values[1])
+        else:
+            out.append(Frame(tt, base.ego, base.ads, base.scene, base.nav_point))
+    return out
+
+
+@scaled_settings(ci_examples=800, thorough_examples=8000)
+@given(_hostile_runs())
+def test_hostile_frames_and_objects_never_escape_and_strict_raises_only_InputError(run: list[object]) -> None:
+    """Issue 13 acceptance: ≥ 20,000 hostile frames and objects in CI (25 per example × 800): zero
+    exceptions in the default mode, only InputError in strict mode, every decision finite, every non-ADS
+    decision recorded with its reason."""
+    k, s = ArgusKernel(), ArgusKernel(strict=True)
+    for f in run:
+        HOSTILE_FRAMES[0] += 1
+        d = k.step(f)  # type: ignore[arg-type]
+        _finite(d)
+        if d.controller is Control.MITIGATOR:
+            assert d.record["reasons"], d.record
+        with contextlib.suppress(InputError):  # strict mode: InputError and nothing else
+            s.step(f)  # type: ignore[arg-type]
+
+
+def test_hostile_fuzz_covered_at_least_20000_frames() -> None:
+    assert HOSTILE_FRAMES[0] >= 20_000, HOSTILE_FRAMES[0]
