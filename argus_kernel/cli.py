@@ -16,7 +16,7 @@ from typing import Any
 __all__ = ["BENCHMARKS", "main"]
 
 #: The shipped benchmarks (modules of the `benchmarks` package), in `bench all` order.
-BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel", "switch")
+BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel", "switch", "hostile")
 
 
 def _progress(quiet: bool) -> Any:

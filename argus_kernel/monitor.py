@@ -42,6 +42,10 @@ from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
 
 __all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "recovery_flags", "stop_region"]
 
+_OBEYED_MAX = 1024
+"""Stop signs remembered as obeyed (SPEC §3: deactivated for the run); beyond this many the oldest is
+forgotten and binds again if it is seen again (conservative), so memory stays bounded (SPEC §6)."""
+
 _VEHICLE, _PEDESTRIAN, _STATIC = KIND_CODES["vehicle"], KIND_CODES["pedestrian"], KIND_CODES["static"]
 
 
@@ -137,7 +141,7 @@ class HazardMonitor:
     def reset(self) -> None:
         self._prev: dict[int | str, tuple[int, float, float]] = {}
         self._prev_c: int | None = None
-        self._obeyed: set[int | str] = set()
+        self._obeyed: dict[int | str, None] = {}  # insertion-ordered: the oldest is forgotten first
 
     def forget_history(self) -> None:
         """After a gap in the frames (SPEC §6 sequencing): forget what needs consecutive frames (the actors'
@@ -149,7 +153,7 @@ class HazardMonitor:
     def state_json(self) -> dict[str, Any]:
         return {
             "previous_collision_frame": self._prev_c,
-            "obeyed_stop_signs": sorted(self._obeyed, key=repr),
+            "obeyed_stop_signs": sorted(self._obeyed, key=repr),  # the ids, sorted
             "previous_actors": [[k, *v] for k, v in sorted(self._prev.items(), key=lambda kv: repr(kv[0]))],
         }
 
@@ -250,7 +254,10 @@ class HazardMonitor:
             in_region = in_region or now
             if sig.kind == SignalKind.STOP_SIGN:
                 if now and frame.ego.speed < eps:
-                    self._obeyed.add(sig.id)
+                    self._obeyed.pop(sig.id, None)
+                    self._obeyed[sig.id] = None
+                    if len(self._obeyed) > _OBEYED_MAX:  # bounded memory (SPEC §6): forget the oldest;
+                        del self._obeyed[next(iter(self._obeyed))]  # it binds again if seen again
                 is_active = sig.id not in self._obeyed
             else:
                 is_active = sig.state == SignalState.RED or (

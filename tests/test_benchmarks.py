@@ -60,3 +60,12 @@ def test_G0_switch_bench_reports_on_off_difference_per_mode() -> None:
     for r in result["rows"]:
         assert r["on_ms"] > 0 and r["off_ms"] > 0 and r["difference_ms"] == r["on_ms"] - r["off_ms"]
     assert "on - off" in switch_bench.report(result)
+
+
+def test_hostile_bench_reports_every_case_and_memory_stays_bounded() -> None:
+    from benchmarks import hostile
+
+    result = hostile.run(repeat=1, frames=2_000)
+    assert {r["case"] for r in result["rows"]} == set(hostile.cases())
+    assert all(r["controller"] == "MITIGATOR" and r["reason"] for r in result["rows"])
+    assert result["obeyed_remembered"] <= 1024 and "worst hostile step" in hostile.report(result)
