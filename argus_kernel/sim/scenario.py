@@ -35,12 +35,35 @@ class ScenarioError(ValueError):
 
 def _keys(where: str, table: Mapping[str, Any], allowed: set[str],
           required: frozenset[str] | set[str] = frozenset()) -> None:
+    if not isinstance(table, Mapping):
+        raise ScenarioError(f"{where}: must be a table, got {type(table).__name__}")
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}")
     missing = sorted(required - set(table))
     if missing:
         raise ScenarioError(f"{where}: missing key(s) {', '.join(missing)}")
+
+
+def _num(where: str, table: Mapping[str, Any], key: str, default: float, lo: float, hi: float) -> float:
+    """``table[key]`` (or ``default``) as a finite float in [lo, hi], else `ScenarioError` naming the key."""
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(f"{where}.{key}: must be a number, got {type(value).__name__}")
+    try:
+        x = float(value)
+    except OverflowError:
+        raise ScenarioError(f"{where}.{key}: {value!r} is too large") from None
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ScenarioError(f"{where}.{key}: must be finite and in [{lo:g}, {hi:g}], got {x!r}")
+    return x
+
+
+def _int(where: str, table: Mapping[str, Any], key: str, default: int, lo: int, hi: int) -> int:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise ScenarioError(f"{where}.{key}: must be a whole number in [{lo}, {hi}], got {value!r}")
+    return int(value)
 
 
 def _trigger(where: str, spec: Mapping[str, Any] | None) -> Trigger:
@@ -66,13 +89,17 @@ class Scenario:
         d = self.data
         where = self.source
         rd = d["road"]
-        road = Road(lanes=int(rd.get("lanes", 2)), opposite_lanes=int(rd.get("opposite_lanes", 0)),
-                    lane_width=float(rd.get("lane_width", 3.5)), start=tuple(rd.get("start", (0.0, 0.0, 0.0))),
+        w = f"{where}: road"
+        lanes_n, opposite = _int(w, rd, "lanes", 2, 1, 8), _int(w, rd, "opposite_lanes", 0, 0, 8)
+        road = Road(lanes=lanes_n, opposite_lanes=opposite,
+                    lane_width=_num(w, rd, "lane_width", 3.5, 2.0, 6.0), start=tuple(rd.get("start", (0.0, 0.0, 0.0))),
                     segments=[tuple(seg) for seg in rd.get("segments", [["straight", 200.0]])],
                     gaps=[tuple(g) for g in rd.get("gaps", [])])
         eg = d["ego"]
-        lane = int(eg.get("lane", 0))
-        s0 = float(eg.get("s", 5.0))
+        w = f"{where}: ego"
+        lane = _int(w, eg, "lane", 0, 0, lanes_n + opposite - 1)
+        s0 = _num(w, eg, "s", 5.0, 0.0, 1e5)
+        _num(w, eg, "speed", 0.0, 0.0, 60.0)
         x, y, h = road.to_xy(s0, road.lane_offset(lane))
         ego = VehicleState(float(x[0]), float(y[0]), float(h[0]), float(eg.get("speed", 0.0)))
         route = [(int(a), float(b)) for a, b in eg.get("route", [[lane, 0.0]])]
@@ -86,14 +113,20 @@ class Scenario:
             kind = str(g["kind"]).upper()
             if kind not in ("STOP_SIGN", "TRAFFIC_LIGHT"):
                 raise ScenarioError(f"{w}: kind must be stop_sign or traffic_light, got {g['kind']!r}")
-            lanes = g.get("lanes", [g.get("lane", 0)])
+            n_all = lanes_n + opposite
+            lanes = g.get("lanes", [_int(w, g, "lane", 0, 0, n_all - 1)])
+            if not isinstance(lanes, list) or not all(isinstance(q, int) and not isinstance(q, bool)
+                                                      and 0 <= q < n_all for q in lanes):
+                raise ScenarioError(f"{w}.lanes: must be a list of lane indices in [0, {n_all - 1}]")
+            _num(w, g, "s", 0.0, 0.0, 1e5)
             phases = [(str(p[0]).upper(), float(p[1])) for p in g.get("phases", [["RED", 1e9]])]
             for lane_i in lanes:
                 sid = str(g["id"]) if len(lanes) == 1 else f"{g['id']}:{lane_i}"
                 signals.append(Signal(sid, kind, int(lane_i), float(g["s"]), phases=phases,
                                       trigger=_trigger(w + ".trigger", g.get("trigger"))))
-        return World(road, ego, plan, actors, signals, speed_limit=float(d.get("speed_limit", 8.33)),
-                     time_limit=float(d.get("time_limit", 60.0)), stall_seconds=float(d.get("stall_seconds", 12.0)))
+        return World(road, ego, plan, actors, signals, speed_limit=_num(where, d, "speed_limit", 8.33, 0.1, 60.0),
+                     time_limit=_num(where, d, "time_limit", 60.0, 0.05, 3600.0),
+                     stall_seconds=_num(where, d, "stall_seconds", 12.0, 0.05, 3600.0))
 
     @staticmethod
     def _actor(where: str, road: Road, a: Mapping[str, Any]) -> SimActor:
@@ -107,8 +140,12 @@ class Scenario:
         behaviour = str(a.get("behaviour", default))
         if behaviour not in ("idm", "path", "static"):
             raise ScenarioError(f"{where}: behaviour must be idm, path or static, got {behaviour!r}")
-        length, width = float(a.get("length", _SIZES[kind][0])), float(a.get("width", _SIZES[kind][1]))
-        speed = float(a.get("speed", 0.0))
+        length = _num(where, a, "length", _SIZES[kind][0], 0.05, 50.0)
+        width = _num(where, a, "width", _SIZES[kind][1], 0.05, 50.0)
+        speed = _num(where, a, "speed", 0.0, 0.0, 60.0)
+        for key in ("s", "d", "heading", "v0", "headway", "accel"):
+            if key in a:
+                _num(where, a, key, 0.0, -1e5, 1e5)
         actor = SimActor(str(a["id"]), kind, VehicleState(0.0, 0.0, 0.0, speed, length, width), behaviour)
         if behaviour == "path":
             if "path_sd" in a:
@@ -128,7 +165,7 @@ class Scenario:
             actor.accel = float(a.get("accel", 2.0))
             actor.stop_at_end = bool(a.get("stop_at_end", True))
             return actor
-        lane = int(a.get("lane", 0))
+        lane = _int(where, a, "lane", 0, 0, road.lanes + road.opposite_lanes - 1)
         s = float(a.get("s", 0.0))
         d = float(a.get("d", road.lane_offset(lane)))
         x, y, h = road.to_xy(s, d)
@@ -157,13 +194,28 @@ class Scenario:
 
 
 def _parse(text: str, source: str) -> Scenario:
+    """Parse and validate one scenario; every malformed input is a `ScenarioError` naming the file (and the
+    key where there is one): wrong types, deep nesting, huge or non-finite numbers, ranges."""
+    try:
+        return _parse_checked(text, source)
+    except ScenarioError:
+        raise
+    except (RecursionError, MemoryError) as err:
+        raise ScenarioError(f"{source}: too deeply nested or too large ({type(err).__name__})") from None
+    except Exception as err:  # anything else the format does not foresee
+        raise ScenarioError(f"{source}: {type(err).__name__}: {err}") from None
+
+
+def _parse_checked(text: str, source: str) -> Scenario:
     try:
         data: dict[str, Any] = json.loads(text) if source.endswith(".json") else tomllib.loads(text)
     except (json.JSONDecodeError, tomllib.TOMLDecodeError) as err:
         raise ScenarioError(f"{source}: {err}") from err
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{source}: the top level must be a table, got {type(data).__name__}")
     _keys(source, data, {"name", "skill", "hazards", "description", "case_study", "speed_limit", "time_limit",
                          "stall_seconds", "road", "ego", "actors", "signals"}, {"name", "skill", "road", "ego"})
-    if data["skill"] not in SKILLS:
+    if not isinstance(data["skill"], str) or data["skill"] not in SKILLS:
         raise ScenarioError(f"{source}: skill must be one of {', '.join(SKILLS)}, got {data['skill']!r}")
     _keys(f"{source}: road", data["road"], {"lanes", "opposite_lanes", "lane_width", "start", "segments", "gaps"})
     _keys(f"{source}: ego", data["ego"], {"lane", "s", "speed", "route", "route_end", "transition"})
@@ -173,14 +225,20 @@ def _parse(text: str, source: str) -> Scenario:
         sc.build()  # every other error (bad numbers, bad geometry) shows up here, at load time
     except ScenarioError:
         raise
-    except (ValueError, TypeError, KeyError, IndexError) as err:
+    except (ValueError, TypeError, KeyError, IndexError, OverflowError, AttributeError) as err:
         raise ScenarioError(f"{source}: {type(err).__name__}: {err}") from err
     return sc
 
 
 def load_scenario(path: str | Path) -> Scenario:
     p = Path(path)
-    return _parse(p.read_text(encoding="utf-8"), str(p))
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(f"{p}: not UTF-8 text (byte {err.start})") from None
+    except OSError as err:
+        raise ScenarioError(f"{p}: cannot be read ({err.strerror})") from None
+    return _parse(text, str(p))
 
 
 def builtin_scenarios() -> list[Scenario]:
