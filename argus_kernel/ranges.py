@@ -64,9 +64,15 @@ def range_errors(ego: object, waypoints: np.ndarray, speeds: np.ndarray, table: 
         out.append(f"frame.scene.stop_signals: at most {lim.stop_signals}, got {n_signals}")
     if table is not None and table.shape[0]:
         with np.errstate(invalid="ignore"):
-            bad_xy = np.flatnonzero(np.nanmax(np.abs(table[:, :2]), axis=1, initial=0.0) > lim.coordinate)
-            bad_v = np.flatnonzero(table[:, 3] > max_speed)
-            bad_size = np.flatnonzero(np.nanmax(table[:, 4:6], axis=1, initial=0.0) > lim.size_max)
+            top = np.abs(table).max(axis=0)  # one pass; NaN columns fall through to the exact checks
+        if (top[0] <= lim.coordinate and top[1] <= lim.coordinate and top[3] <= max_speed
+                and top[4] <= lim.size_max and top[5] <= lim.size_max):
+            bad_xy = bad_v = bad_size = np.zeros(0, dtype=np.intp)
+        else:
+            with np.errstate(invalid="ignore"):
+                bad_xy = np.flatnonzero(np.nanmax(np.abs(table[:, :2]), axis=1, initial=0.0) > lim.coordinate)
+                bad_v = np.flatnonzero(table[:, 3] > max_speed)
+                bad_size = np.flatnonzero(np.nanmax(table[:, 4:6], axis=1, initial=0.0) > lim.size_max)
         for j in bad_xy.tolist()[:8]:
             out.append(f"frame.scene.actors[{j}]: coordinates beyond {lim.coordinate:g} m are absurd")
         for j in bad_v.tolist()[:8]:
@@ -77,8 +83,14 @@ def range_errors(ego: object, waypoints: np.ndarray, speeds: np.ndarray, table: 
     if k > lim.waypoints:
         out.append(f"frame.ads.waypoints: at most {lim.waypoints} waypoints, got {k}")
     elif k and np.isfinite(waypoints).all():
-        if float(np.abs(waypoints).max()) > lim.coordinate:
+        lo, hi = waypoints.min(axis=0), waypoints.max(axis=0)
+        span = math.hypot(float(hi[0] - lo[0]), float(hi[1] - lo[1]))
+        near = math.isfinite(ex) and math.isfinite(ey) and \
+            math.hypot(ex - float(waypoints[0, 0]), ey - float(waypoints[0, 1])) <= span
+        if max(abs(float(lo.min())), abs(float(hi.max()))) > lim.coordinate:
             out.append(f"frame.ads.waypoints: coordinates beyond {lim.coordinate:g} m are absurd")
+        elif near and (k + 1) * span <= lim.path_length:
+            pass  # every segment is at most the bounding box's diagonal: the path is short enough
         else:
             start = [ex if math.isfinite(ex) else waypoints[0, 0], ey if math.isfinite(ey) else waypoints[0, 1]]
             pts = np.vstack([start, waypoints])
