@@ -16,15 +16,17 @@ assumes. Each frame, `check` compares the observed transition previous frame →
 Each comparison allows `KernelConfig.assumption_accel_tolerance` (m/s², applied as ``tol·dt`` to speeds)
 or `KernelConfig.assumption_position_tolerance` (m, to the displacement), plus 1 % relative, for
 measurement noise: violations smaller than that are not detected, which the evidence states. A violation
-is recorded (``record["assumptions"]``) and makes the kernel take over (the frame is `imminent`):
-the premise of the proof failed, so only the mitigator's braking
-envelope is trusted. Standard library only.
+is recorded (``record["assumptions"]``, with the observed ``value`` for the two accelerations, which the
+mitigator's envelope then uses for that frame where it exceeds the bound) and makes the kernel take over
+(the frame is `imminent`): the premise of the proof failed, so only the mitigator's braking envelope is
+trusted. Standard library only.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 __all__ = ["Observation", "check"]
 
@@ -43,18 +45,18 @@ class Observation:
 
 def check(prev: Observation | None, prev2_command: float | None, now: Observation, actor_speeds: dict[int | str, float],
           *, dt: float, a_max: float, b_ego: float, B_lead: float, tol: float,
-          pos_tol: float) -> list[dict[str, str]]:
+          pos_tol: float) -> list[dict[str, Any]]:
     """The violated assumptions of the transition ``prev`` → ``now`` (module docstring); ``prev2_command``:
     the command dispatched two frames before ``now`` (acting during the last frame), if known.
     ``actor_speeds``: this frame's actor speeds by id."""
     if prev is None or now.t != prev.t + 1:
         return []
-    out: list[dict[str, str]] = []
+    out: list[dict[str, Any]] = []
     rel = 1.01
     if prev2_command is not None:
         bound = min(prev.speed + a_max * dt, max(prev2_command, prev.speed - b_ego * dt))
         if now.speed > bound * rel + tol * dt:
-            out.append({"id": "ego_tracking",
+            out.append({"id": "ego_tracking", "value": (now.speed - prev.speed) / dt,
                         "detail": f"ego speed {now.speed:.3f} m/s above the actuator model's {bound:.3f} m/s "
                                   f"(command {prev2_command:.3f} m/s, previous speed {prev.speed:.3f} m/s)"})
     for lid, v_prev in prev.leaders:
@@ -63,7 +65,7 @@ def check(prev: Observation | None, prev2_command: float | None, now: Observatio
             continue
         decel = (v_prev - v_now) / dt
         if decel > B_lead * rel + tol:
-            out.append({"id": "leader_braking",
+            out.append({"id": "leader_braking", "value": decel,
                         "detail": f"vehicle {lid!r} decelerated at {decel:.2f} m/s² > B_lead = {B_lead:g} m/s²"})
     moved = math.hypot(now.x - prev.x, now.y - prev.y)
     reach = prev.speed * dt + 0.5 * a_max * dt * dt

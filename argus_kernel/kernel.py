@@ -169,6 +169,16 @@ def frame_input_errors(frame: object, last_t: int | None, max_speed: float = mat
     return errors
 
 
+def _observed_bounds(assumptions: list[dict[str, Any]]) -> tuple[float, float] | None:
+    """(leader braking, ego acceleration) observed by the violated assumptions of this frame, for the
+    mitigator's envelope (docs/kernel.md "composed safety": the observed worst case where it can), or None."""
+    braking = [float(a["value"]) for a in assumptions if a["id"] == "leader_braking"]
+    accel = [float(a["value"]) for a in assumptions if a["id"] == "ego_tracking"]
+    if not braking and not accel:
+        return None
+    return max(braking, default=0.0), max(accel, default=0.0)
+
+
 def _finite_prediction(result: Any) -> bool:
     """Whether the monitor's predicted ego and actor boxes are finite (SPEC §6 fail closed)."""
     e, a = result.ego, result.actors
@@ -425,7 +435,7 @@ class ArgusKernel:
             flags = hazardous
             reasons.append("monitor: non-finite prediction from finite inputs: counted as a hazard (fail closed)")
         composed: dict[str, Any] | None = None
-        assumptions: list[dict[str, str]] = []
+        assumptions: list[dict[str, Any]] = []
         vehicles: tuple[tuple[int | str, float], ...] = ()
         if cfg.composed_safety and not errors and result is not None:
             t0 = time.perf_counter_ns()
@@ -455,7 +465,7 @@ class ArgusKernel:
             t1 = time.perf_counter_ns()
             if result is not None:
                 try:
-                    made = self.mitigator.plan(frame, result)
+                    made = self.mitigator.plan(frame, result, _observed_bounds(assumptions))
                     if not made.trajectory.problems():
                         planned, plan_json, plan_leaders = made.trajectory, made.to_json(), made.leaders
                     else:
@@ -509,7 +519,7 @@ class ArgusKernel:
         return Decision(controller, trajectory, flags, collision_frame, record)
 
     # -- assumption monitors and the safe set in the record ----------------------------------------------
-    def _assumptions(self, frame: Frame, vehicles: tuple[tuple[int | str, float], ...]) -> list[dict[str, str]]:
+    def _assumptions(self, frame: Frame, vehicles: tuple[tuple[int | str, float], ...]) -> list[dict[str, Any]]:
         """The assumption monitors (`argus_kernel.assumptions.check`) for the transition into this frame;
         ``vehicles``: this frame's (id, speed) of every vehicle (any of them can become a leader)."""
         cfg = self.config

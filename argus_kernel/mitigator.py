@@ -76,10 +76,15 @@ class HazardMitigator:
     def __init__(self, config: KernelConfig | None = None) -> None:
         self.config = config or KernelConfig()
 
-    def speed(self, v: float, leaders: tuple[Leader, ...] | list[Leader],
-              speed_limit: float) -> tuple[float, float, float | None, str]:
-        """(dispatched speed, IDM speed, envelope speed or None, binding constraint) for ego speed v."""
+    def speed(self, v: float, leaders: tuple[Leader, ...] | list[Leader], speed_limit: float,
+              observed: tuple[float, float] | None = None) -> tuple[float, float, float | None, str]:
+        """(dispatched speed, IDM speed, envelope speed or None, binding constraint) for ego speed v.
+        ``observed``: (leader braking, ego acceleration) observed beyond the envelope's bounds this frame
+        (the assumption monitors); the envelope then uses the larger of each, which only lowers it."""
         cfg = self.config
+        B_lead, a_max = cfg.envelope_B_lead, cfg.envelope_a_max
+        if observed is not None:
+            B_lead, a_max = max(B_lead, observed[0]), max(a_max, observed[1])
         dt = cfg.dt
         v0 = max(cfg.idm_v0_factor * speed_limit, 0.1)  # a speed limit of 0 would divide by zero
         best = max(0.0, v + dt * idm_free_acceleration(v, v0=v0, a=cfg.idm_a, delta=cfg.idm_delta))
@@ -96,8 +101,7 @@ class HazardMitigator:
         if cfg.envelope_enabled:
             for lead in leaders:
                 e = envelope_speed(v, lead.gap, lead.speed, dt=dt, b_ego=cfg.envelope_b_ego,
-                                   B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max,
-                                   margin=cfg.envelope_margin)
+                                   B_lead=B_lead, a_max=a_max, margin=cfg.envelope_margin)
                 if env is None or e < env:
                     env = e
                 if e < best:
@@ -174,8 +178,10 @@ class HazardMitigator:
                                     0.0, "swept"))
         return tuple(out), tuple(swept)
 
-    def plan(self, frame: Frame, monitor: MonitorResult) -> MitigatorPlan:
-        """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4)."""
+    def plan(self, frame: Frame, monitor: MonitorResult,
+             observed: tuple[float, float] | None = None) -> MitigatorPlan:
+        """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4); ``observed``: see
+        `speed`."""
         cfg = self.config
         ego = frame.ego
         rr = reroute(ego, frame.nav_point, frame.scene, cfg, inflation=cfg.obstacle_inflation,
@@ -184,13 +190,13 @@ class HazardMitigator:
         speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
         v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
         leaders = self._leaders(frame, rr, monitor, monitor.colliders)
-        speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
+        speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
             moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent)
             extra = tuple(i for i in moving if i not in monitor.colliders)
             if extra or swept:
                 leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra) + swept
-                speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit)
+                speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)

@@ -414,6 +414,9 @@ def run_g0_claims(*, keep_smt2: bool = False, progress: Progress = None) -> list
         preset = make()
         why = preset_domain(preset)
         covered = not why
+        if preset.M > gp.M_MAX:  # the gate claims G1–G9 are claimed for every preset, switching or not
+            ok = False
+            details.append(f"preset {label}: M = {preset.M} is beyond the gate proofs' M ≤ {gp.M_MAX}")
         if label == "KernelConfig()" and why:
             ok = False
             details.append(f"preset {label} claims composed safety but leaves the proofs' domain: {'; '.join(why)}")

@@ -233,3 +233,27 @@ def test_G0_Fc_a_preset_outside_a_proof_domain_fails_verify(monkeypatch: pytest.
     monkeypatch.setattr(g0, "PRESETS", {"KernelConfig()": lambda: KernelConfig(M=40, l=4, R=40)})
     g, _so = run_g0_claims()
     assert g.status != "PROVED"
+
+
+def test_G0_a_paper_preset_beyond_the_gate_proofs_fails_verify(monkeypatch: pytest.MonkeyPatch) -> None:
+    import proofs.g0_proofs as g0
+
+    monkeypatch.setattr(g0, "PRESETS", {**g0.PRESETS, "wide paper": lambda: KernelConfig.paper().replace(
+        M=40, l=4, R=40)})
+    g, _so = run_g0_claims()
+    assert g.status != "PROVED" and any("beyond the gate proofs" in d for d in g.details)
+
+
+def test_G0_the_envelope_uses_the_observed_leader_braking_on_a_violation_frame() -> None:
+    k = ArgusKernel(CFG)
+    k.step(_frame(0, 0.0, 10.0, 10.0, 30.0, 10.0))
+    d = k.step(_frame(1, 0.5, 10.0, 10.0, 30.5, 9.0))  # the leader lost 1 m/s in one frame: 20 m/s²
+    viol = [a for a in d.record["assumptions"] if a["id"] == "leader_braking"]
+    assert viol and viol[0]["value"] == pytest.approx(20.0) and d.controller is Control.MITIGATOR
+    plan = d.record["mitigator"]
+    lead = next(le for le in plan["leaders"] if le["id"] == 7)
+    nominal = envelope_speed(10.0, lead["gap"], lead["speed"], dt=CFG.dt, b_ego=CFG.envelope_b_ego,
+                             B_lead=CFG.envelope_B_lead, a_max=CFG.envelope_a_max, margin=CFG.envelope_margin)
+    observed = envelope_speed(10.0, lead["gap"], lead["speed"], dt=CFG.dt, b_ego=CFG.envelope_b_ego,
+                              B_lead=viol[0]["value"], a_max=CFG.envelope_a_max, margin=CFG.envelope_margin)
+    assert observed < nominal and plan["envelope_speed"] == pytest.approx(observed)
