@@ -3,7 +3,8 @@ with a new stop-sign id every frame).
 
 Run: `argus-kernel bench hostile` or `python -m benchmarks.hostile`. Each hostile frame (the inputs that
 used to blind, stall or crash the kernel: an actor at 1e5 m/s, an ego length of 1e300, a speed of 1e308, a
-nav point 1,000 km away, 10^6 waypoints, a huge speed limit under `recovery_strict`, hostile objects) is
+nav point 1,000 km away, 10^6 waypoints, a huge speed limit under `recovery_strict`, hostile objects, and an
+in-range frame with every count at its declared limit at once) is
 stepped `repeat` times on a fresh kernel after one valid frame; its time is the least of the repetitions
 (a measurement on a shared machine). The memory row steps `frames` frames, the ego standing in the
 region of a stop sign with a new id every frame, and reports the peak RSS growth between the first
@@ -46,6 +47,26 @@ def _frame(t: int, **kw: Any) -> Frame:
     return Frame(t, ego, ads, scene, kw.get("nav", NavPoint(35.0, 0.0, 0.0)))
 
 
+def _at_limits() -> Frame:
+    """An in-range frame with every count at its declared limit at once (argus_kernel/ranges.py): 256 actors,
+    64 stop signs, 64 boundaries of 312 vertices, 1,000 curving waypoints; deterministic."""
+    from argus_kernel.ranges import LIMITS
+
+    rng = np.random.default_rng(0)
+    bounds = tuple(np.column_stack([np.linspace(-200.0, 200.0, 312), -6.0 - 0.01 * j + rng.normal(0.0, 0.3, 312)])
+                   for j in range(LIMITS.boundaries))
+    kinds = (ActorKind.VEHICLE, ActorKind.PEDESTRIAN, ActorKind.STATIC)
+    actors = tuple(Actor(j, kinds[j % 3], float(rng.uniform(-40, 40)), float(rng.uniform(-5, 5)),
+                         float(rng.uniform(-3, 3)), 0.0 if j % 3 == 2 else float(rng.uniform(0, 20)), 4.5, 2.0)
+                   for j in range(LIMITS.actors))
+    signs = tuple(StopSignal(j, SignalKind.STOP_SIGN, float(rng.uniform(0, 40)), float(rng.uniform(-3, 3)), 0.0)
+                  for j in range(LIMITS.stop_signals))
+    n = LIMITS.waypoints
+    wps = np.column_stack([np.linspace(1.0, 900.0, n), 2.0 * np.sin(np.linspace(0.0, 30.0, n))])
+    return Frame(1, EgoState(0.0, 0.0, 0.0, 10.0), Trajectory(wps, 20.0), Scene(actors, signs, bounds, 30.0),
+                 NavPoint(4900.0, 0.0, 0.0))
+
+
 def cases() -> dict[str, Callable[[], object]]:
     n = 10**6
     many = np.column_stack([np.linspace(1.0, 1e5, n), np.zeros(n)])
@@ -59,6 +80,7 @@ def cases() -> dict[str, Callable[[], object]]:
         "speed limit 1e300": lambda: _frame(1, scene=Scene((), (), BOUNDS, 1e300)),
         "hostile ego object": lambda: _frame(1, ego=HostileObject()),
         "hostile scene object": lambda: _frame(1, scene=HostileObject()),
+        "every count at its limit": _at_limits,
         "256 actors": lambda: _frame(1, scene=Scene(tuple(
             Actor(j, ActorKind.VEHICLE, -60.0 + 0.5 * j, 3.5 * ((j % 3) - 1), 0.0, 8.0, 4.9, 2.1)
             for j in range(256)), (), BOUNDS, 13.9)),
