@@ -135,15 +135,12 @@ VARIANTS: tuple[G0Variant, ...] = (
 
 @dataclass
 class _Composed:
-    ctx: Any  # fc._Ctx
-    premise: list[Any]
+    ctx: Any  # fc._Ctx: the variables and their dimensions
+    premise: list[Any]  # what the kernel glue guarantees (module docstring), and the translation's obligations
     source: Any  # z3 Int: FROM_ADS / FROM_PLAN / FROM_STOP
     command: Any  # the dispatched speed command
-    state: tuple[Any, Any, Any, Any]  # v, gap, v_lead, u0
-    next_state: tuple[Any, Any, Any, Any]  # v1, gap1, v_lead1, u1
-    show: dict[str, Any]
-    dispatch_premise: list[Any]
-    dispatch_show: dict[str, Any]
+    envelope: Any  # one tracked leader's envelope
+    show: dict[str, Any]  # variables to report in a counterexample
 
 
 def _consts() -> dict[str, Any]:
@@ -154,9 +151,8 @@ def _consts() -> dict[str, Any]:
 
 
 def _compose(code: G0Code, M: int, tag: str) -> _Composed:
-    """One kernel step on symbolic inputs, gate state and leader (module docstring)."""
+    """The dispatch of one kernel step on symbolic inputs, gate state and envelope (module docstring)."""
     ctx = fc._Ctx(fc.shipped_sources(), tag, normalized=True)
-    v, g, vl, u0, rng = fc._state(ctx)
     env_v = ctx.var("envelope", fc.VEL)
     ads_cmd, plan_cmd = ctx.var("ads_command", fc.VEL), ctx.var("plan_command", fc.VEL)
     errors, plan_ok = z3.Bool(f"{tag}.input_errors"), z3.Bool(f"{tag}.plan_usable")
@@ -192,38 +188,19 @@ def _compose(code: G0Code, M: int, tag: str) -> _Composed:
     imminent_premise = z3.Implies(z3.And(z3.Not(errors), z3.Not(z3.And(pre["_mit"], z3.Or(c, s, st)))),
                                   z3.Implies(switch, im))
     d = dispatch_module
-    stop = fc._q(str(d.STOP_COMMAND)) if d.STOP_COMMAND else z3.RealVal(0)
+    stop = fc._q(d.STOP_COMMAND)
     command = z3.If(source == d.FROM_ADS, ads_cmd, z3.If(source == d.FROM_PLAN, plan_cmd, stop))
-    v1, d1 = ctx.step(v, u0, ctx.p["dt"], "ego")
-    u1 = ctx.actuator(command, v1, "u1")
-    g1, vl1 = ctx.var("gap1", fc.LEN), ctx.var("v_lead1", fc.VEL)
     premise = [
-        ctx.domain, gp._domain(M, N, R, l), *rng, ctx.J(v, g, vl, u0),
-        ctx.admissible(env_v, ctx.radicand(v, g, vl)),  # envelope_speed (F-c E1)
+        gp._domain(M, N, R, l), env_v >= 0,  # envelope_speed never returns below 0 (its last branch is 0)
         ads_cmd >= 0,  # validated: ADS speeds are finite and ≥ 0 (else an input error)
         imminent_premise,  # the kernel's imminent flag (ArgusKernel.step, _composed)
         z3.Implies(z3.Not(errors), z3.And(plan_cmd >= 0, plan_cmd <= env_v)),  # F-c.envelope-idm
-        # the leader over the frame (F-c E3, E4: braking ≤ B_lead)
-        vl1 >= 0, g1 >= ctx.p["margin"],
-        ctx.base(g1, vl1) >= ctx.base(g, vl) - 8 * ctx.p["b_ego"] * ctx.p["B_lead"] * d1,
-        *ctx.side, *obligations,
-    ]
-    show = {**ctx.p, "v": v, "gap": g, "v_lead": vl, "u0": u0, "envelope": env_v, "ads_command": ads_cmd,
-            "plan_command": plan_cmd, "command": command, "source": source, "gap1": g1, "v_lead1": vl1, "u1": u1,
-            "imminent": im, "input_errors": errors, "plan_usable": plan_ok, "mitigating_before": pre["_mit"],
-            "clean_run_before": pre["_clean"], "R": R}
-    dispatch_premise = [
-        gp._domain(M, N, R, l), env_v >= 0,  # envelope_speed never returns below 0 (its last branch is 0)
-        ads_cmd >= 0,
-        imminent_premise,
-        z3.Implies(z3.Not(errors), z3.And(plan_cmd >= 0, plan_cmd <= env_v)),
         *obligations,
     ]
-    dispatch_show = {k: show[k] for k in ("envelope", "ads_command", "plan_command", "command", "source",
-                                          "imminent", "input_errors", "plan_usable", "mitigating_before",
-                                          "clean_run_before", "R")}
-    return _Composed(ctx, premise, source, command, (v, g, vl, u0), (v1, g1, vl1, u1), show, dispatch_premise,
-                     dispatch_show)
+    show = {"envelope": env_v, "ads_command": ads_cmd, "plan_command": plan_cmd, "command": command,
+            "source": source, "imminent": im, "input_errors": errors, "plan_usable": plan_ok,
+            "mitigating_before": pre["_mit"], "clean_run_before": pre["_clean"], "R": R}
+    return _Composed(ctx, premise, source, command, env_v, show)
 
 
 def _decide(name: str, formulas: list[Any], normal: list[Any], dims: dict[str, Any], show: dict[str, Any],
@@ -267,10 +244,9 @@ def prove_g0(code: G0Code | None = None, *, M: int = 5, keep_smt2: bool = False,
     prefix = f"G0 M={M}"
     k = _compose(code, M, f"G0{code.name}M{M}")
     ctx = k.ctx
-    env_v = k.show["envelope"]
     res, model = _decide(f"{prefix} dispatch: the composed step sends a command in [0, envelope]",
-                         [*k.dispatch_premise, z3.Not(z3.And(k.command >= 0, k.command <= env_v))], [], ctx.dims,
-                         k.dispatch_show, queries, keep_smt2)
+                         [*k.premise, z3.Not(z3.And(k.command >= 0, k.command <= k.envelope))], [], ctx.dims,
+                         k.show, queries, keep_smt2)
     results["dispatch"] = res
     if res != "unsat":
         failure = {"lemma": "dispatch", "answer": res, "model": model}
@@ -293,7 +269,7 @@ def prove_g0(code: G0Code | None = None, *, M: int = 5, keep_smt2: bool = False,
         d = dispatch_module
         for src_name, src_val in (("ads", d.FROM_ADS), ("mitigator", d.FROM_PLAN), ("stop", d.FROM_STOP)):
             res, _m = _decide(f"{prefix} reach: source {src_name} is possible",
-                              [*k.dispatch_premise, k.source == src_val], [], ctx.dims, {}, queries, keep_smt2)
+                              [*k.premise, k.source == src_val], [], ctx.dims, {}, queries, keep_smt2)
             results[f"reach {src_name}"] = res
             if res != "sat" and failure is None:
                 failure = {"lemma": f"reach {src_name}", "answer": res, "model": None}
@@ -305,7 +281,6 @@ def state_only_counterexample(*, keep_smt2: bool = False,
     """``G0.state-only``: a step from J with a command in [0, envelope] (what the kernel sends, G0 dispatch)
     whose next measured state is outside Φ_safe (sat expected)."""
     queries = queries if queries is not None else []
-    q = _e5()
     c = fc._Ctx(fc.shipped_sources(), "G0so", normalized=True)
     v, g, vl, u0, rng = fc._state(c)
     env_v, cmd = c.var("envelope", fc.VEL), c.var("command", fc.VEL)
@@ -324,7 +299,6 @@ def state_only_counterexample(*, keep_smt2: bool = False,
         # counterexample at the shipped constants (b_phys = b_ego, the weakest brake the proof allows)
         pin = [c.p["B_lead"] == fc._q(repr(cfg.envelope_B_lead)), c.p["b_phys"] == c.p["b_ego"],
                c.p["a_max"] == fc._q(repr(cfg.envelope_a_max)), c.p["margin"] == fc._q(repr(cfg.envelope_margin))]
-    del q
     show = {"v": v, "gap": g, "v_lead": vl, "u0": u0, "envelope": env_v, "command": cmd, "v1": v1, "gap1": g1,
             "v_lead1": vl1, "u1": u1, **c.p}
     return _decide("G0.state-only: J(s, u) ∧ command in [0, envelope] ∧ ¬Φ_safe(s′)",
