@@ -324,14 +324,12 @@ class ArgusKernel:
             if env > command + 1e-6 * (1.0 + command):
                 return False, {"ads_command": command, "envelope": None, "binding": None, "screened": True,
                                "switch": False}
-        path = np.vstack([[ego.x, ego.y], frame.ads.waypoints])
-        leaders = find_leaders(ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
-                               result.active_signals, None, stop_region_size=cfg.stop_region_size,
-                               clear_side_colliders=cfg.mitigator_clear_side_colliders)
+        # G0's leaders: crossing colliders go via the gate
+        leaders = [lead for lead in self._ads_leaders(frame, result, cfg.mitigator_clear_side_colliders)
+                   if lead.along]
         env_min: float | None = None
         binding: int | str | None = None
         switch = False
-        leaders = [lead for lead in leaders if lead.along]  # G0's leaders: crossing colliders go via the gate
         for lead in leaders:
             env = envelope_speed(ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
                                  B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)
@@ -544,22 +542,29 @@ class ArgusKernel:
                     plan_leaders: tuple[Any, ...]) -> dict[str, Any]:
         """Φ_safe at a takeover (for the mitigator's leaders) or a hand-back (for the ADS's leaders): G0's
         premise, for an integrator to check in the field (SPEC §2 G0)."""
-        cfg = self.config
-        ego = frame.ego
         if controller is Control.MITIGATOR:
             leaders = list(plan_leaders)
             event = "takeover"
         else:
-            path = np.vstack([[ego.x, ego.y], frame.ads.waypoints])
-            leaders = find_leaders(ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
-                                   result.active_signals,
-                                   None, stop_region_size=cfg.stop_region_size,
-                                   clear_side_colliders=cfg.mitigator_clear_side_colliders)
+            leaders = self._ads_leaders(frame, result, self.config.mitigator_clear_side_colliders)
             event = "hand-back"
-        outside = [str(lead.id) for lead in leaders
-                   if not phi_safe(ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
-                                   B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)]
+        outside = self._outside_phi_safe(frame.ego, leaders)
         return {"event": event, "leaders": len(leaders), "holds": not outside, "outside": outside}
+
+    def _ads_leaders(self, frame: Frame, result: Any, clear_side_colliders: bool) -> list[Any]:
+        """The leaders along the ADS's path (`find_leaders`; the path starts at the ego)."""
+        ego = frame.ego
+        path = np.vstack([[ego.x, ego.y], frame.ads.waypoints])
+        return find_leaders(ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
+                            result.active_signals, None, stop_region_size=self.config.stop_region_size,
+                            clear_side_colliders=clear_side_colliders)
+
+    def _outside_phi_safe(self, ego: EgoState, leaders: list[Any]) -> list[str]:
+        """The ids of the leaders for which the ego is outside Φ_safe (`envelope.phi_safe`)."""
+        cfg = self.config
+        return [str(lead.id) for lead in leaders
+                if not phi_safe(ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
+                                B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)]
 
     def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
                 controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
@@ -595,13 +600,7 @@ class ArgusKernel:
         reports the outcome. It does not act on it: the gate decides."""
         if errors or result is None:
             return {"claim": "F-a", "checked": False, "holds": None, "reason": "input errors"}
-        cfg = self.config
-        path = np.vstack([[frame.ego.x, frame.ego.y], frame.ads.waypoints])
-        leaders = find_leaders(frame.ego, path, frame.scene.actors, result.colliders, frame.scene.stop_signals,
-                               result.active_signals, None, stop_region_size=cfg.stop_region_size)
-        unsafe = [str(lead.id) for lead in leaders
-                  if not phi_safe(frame.ego.speed, lead.gap, lead.speed, dt=cfg.dt, b_ego=cfg.envelope_b_ego,
-                                  B_lead=cfg.envelope_B_lead, a_max=cfg.envelope_a_max,
-                                  margin=cfg.envelope_margin)]
+        leaders = self._ads_leaders(frame, result, False)  # F-a: every collider, as the paper
+        unsafe = self._outside_phi_safe(frame.ego, leaders)
         return {"claim": "F-a", "checked": True, "holds": not unsafe, "leaders": len(leaders),
                 "outside_phi_safe": unsafe}
