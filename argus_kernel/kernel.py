@@ -154,10 +154,9 @@ def frame_digest(frame: Frame, table: np.ndarray | None = None) -> str:
     return h.hexdigest()
 
 
-def frame_input_errors(frame: object, last_t: int | None, max_speed: float = math.inf,
-                       table: np.ndarray | None = None) -> list[str]:
+def frame_input_errors(frame: object, max_speed: float = math.inf, table: np.ndarray | None = None) -> list[str]:
     """Every reason this frame is not usable (SPEC §6), each naming the field. ``table``: `actor_table`.
-    ``last_t`` is not used since revision 2: sequencing (SPEC §6) is the kernel's (`ArgusKernel.step`)."""
+    Sequencing (SPEC §6 revision 2) is the kernel's (`ArgusKernel.step`), not a property of one frame."""
     if not isinstance(frame, Frame):
         return [f"frame: must be a Frame, got {type(frame).__name__}"]
     errors = [] if _fast_valid(frame, table) else list(frame.problems("frame"))
@@ -405,7 +404,7 @@ class ArgusKernel:
             self.monitor.forget_history()
             self._obs, self._cmd_before = None, None
         table = actor_table(frame) if usable else None
-        errors = frame_input_errors(frame, self._last_t, cfg.max_speed, table)
+        errors = frame_input_errors(frame, cfg.max_speed, table)
         if errors and self.strict:
             raise InputError(errors)
         if not usable:  # nothing of it is usable

@@ -215,7 +215,7 @@ def test_G0_the_screen_decides_the_switch_exactly_as_the_full_leader_search(fram
 
     k = ArgusKernel(CFG)
     table = actor_table(frame)
-    if frame_input_errors(frame, None, CFG.max_speed, table):
+    if frame_input_errors(frame, CFG.max_speed, table):
         return
     result = k.monitor.evaluate(frame)
     fast, _ = k._composed(frame, result, table)
