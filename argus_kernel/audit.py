@@ -265,7 +265,10 @@ def replay(path: str, key: bytes | None = None) -> ReplayResult:
                 continue
             logged = obj["record"]
             raw = logged.get("frame")
-            decision = kernel.step(Frame.from_json(raw) if raw is not None else raw)  # type: ignore[arg-type]
+            if isinstance(raw, dict) and "omitted" in raw:  # a frame kept as a stand-in (kernel.stand_in)
+                decision = kernel.replay_stand_in(raw)
+            else:
+                decision = kernel.step(Frame.from_json(raw) if raw is not None else raw)  # type: ignore[arg-type]
         except Exception as err:
             return ReplayResult(False, frames, f"unreadable record: {type(err).__name__}: {err}", n, "unreadable")
         frames += 1

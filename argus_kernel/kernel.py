@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import json
 import math
 import threading
 import time
@@ -51,7 +52,7 @@ from argus_kernel.gate import TakeoverGate
 from argus_kernel.leaders import corridor_gap_bound, find_leaders
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor, recovery_flags
-from argus_kernel.ranges import LIMITS, range_errors
+from argus_kernel.ranges import LIMITS, count_errors, range_errors
 from argus_kernel.scene import (
     ActorKind,
     Decision,
@@ -201,9 +202,54 @@ def _owned(traj: Trajectory) -> Trajectory:
     return out
 
 
+def _serialisable(frame: Frame) -> bool:
+    """Whether ``frame.to_json()`` succeeds (asked only of frames with input errors)."""
+    try:
+        frame.to_json()
+    except Exception:  # hostile content: the log keeps a `stand_in`
+        return False
+    return True
+
+
 def _speed_list(traj: Trajectory) -> list[float] | float:
     """A trajectory's speeds for `dispatch.ads_command`: its scalar speed as it is, else the list."""
     return traj.speed if isinstance(traj.speed, float) else traj.speeds().tolist()
+
+
+def _pose_of(frame: object) -> list[float | None]:
+    """The ego's (x, y, heading) of a frame as JSON floats, None where a field is missing or not finite."""
+    out: list[float | None] = []
+    for name in ("x", "y", "heading"):
+        try:
+            q = float(getattr(getattr(frame, "ego", None), name))
+        except Exception:  # hostile or missing ego
+            q = math.nan
+        out.append(q if math.isfinite(q) else None)
+    return out
+
+
+def stand_in(frame: object, errors: list[str], *, internal: bool = False) -> dict[str, Any]:
+    """What the audit log keeps of a rejected frame it cannot or must not log in full (outside the declared
+    counts, or not serialisable): everything its decision depends on (docs/kernel.md "audit log"): its
+    t, whether it is a `Frame`, the ego pose the stop starts from, and the reasons it was rejected;
+    ``internal``: rejected by the never-raise backstop. `ArgusKernel.replay_stand_in` re-executes it."""
+    t = getattr(frame, "t", None) if isinstance(frame, Frame) else None
+    return {"t": t if isinstance(t, int) and not isinstance(t, bool) else None,
+            "frame": isinstance(frame, Frame), "ego": _pose_of(frame), "omitted": list(errors),
+            "internal": internal}
+
+
+def _stand_in_frame(raw: dict[str, Any]) -> Frame | None:
+    """The frame a `stand_in` describes (None when it was not a `Frame`)."""
+    if not raw["frame"]:
+        return None
+    x, y, h = (math.nan if q is None else float(q) for q in raw["ego"])
+    return Frame(raw["t"], EgoState(x, y, h, math.nan), None, None, None)  # type: ignore[arg-type]
+
+
+def _stand_in_digest(raw: dict[str, Any]) -> str:
+    """`record["input_digest"]` of a frame logged as a `stand_in` (its counts are in its reasons)."""
+    return hashlib.sha256(("argus-stand-in|" + json.dumps(raw, sort_keys=True)).encode()).hexdigest()
 
 
 class ArgusKernel:
@@ -352,9 +398,19 @@ class ArgusKernel:
             except Exception as err:
                 if self.strict:
                     raise InputError([f"frame: unusable ({type(err).__name__}: {err})"]) from err
-                return self._fail_safe(frame, f"internal: {type(err).__name__}: {err}", step_gate=False)
+                return self._fail_safe(frame, f"internal: {type(err).__name__}: {err}", step_gate=False,
+                                       internal=True)
 
-    def _fail_safe(self, frame: object, reason: str, *, step_gate: bool) -> Decision:
+    def replay_stand_in(self, raw: dict[str, Any]) -> Decision:
+        """Re-execute a frame the audit log kept as a `stand_in` (audit replay): the same path its decision
+        took, from what the stand-in keeps."""
+        with self._lock:
+            frame = _stand_in_frame(raw)
+            if raw["internal"]:
+                return self._fail_safe(frame, raw["omitted"][0], step_gate=False, internal=True)
+            return self._step(frame, omitted=list(raw["omitted"]))  # type: ignore[arg-type]
+
+    def _fail_safe(self, frame: object, reason: str, *, step_gate: bool, internal: bool = False) -> Decision:
         """A stop decision for a frame the kernel cannot use (nothing of its state changes unless
         ``step_gate``: the gate is then fed hazard flags, as for any frame with input errors)."""
         t = getattr(frame, "t", None) if isinstance(frame, Frame) else None
@@ -371,12 +427,20 @@ class ArgusKernel:
             "trajectory": trajectory.to_json(), "source": SOURCE_NAMES[FROM_STOP], "rejected": not step_gate,
         }
         if self._log is not None:  # replay needs the input
-            try:
-                record["frame"] = frame.to_json() if isinstance(frame, Frame) else None
-            except Exception:  # a frame too broken to serialise
-                record["frame"] = None
+            record["frame"] = self._log_json(frame, [reason], internal=internal)
         self._append(record)
         return Decision(Control.MITIGATOR, trajectory, flags, None, record)
+
+    @staticmethod
+    def _log_json(frame: object, errors: list[str], *, internal: bool = False) -> dict[str, Any]:
+        """The frame as the audit log keeps it: in full, or as a `stand_in` when it is outside the declared
+        counts (bounded work) or cannot be serialised."""
+        if isinstance(frame, Frame) and not count_errors(frame):
+            try:
+                return frame.to_json()
+            except Exception:  # a frame too broken to serialise
+                pass
+        return stand_in(frame, errors, internal=internal)
 
     def _append(self, record: dict[str, Any]) -> None:
         """Write the record to the audit log; a failure is recorded, never raised (SPEC §6)."""
@@ -388,7 +452,9 @@ class ArgusKernel:
             record.setdefault("reasons", []).append(self._audit_failed(err))
             record["audit_ok"] = False
 
-    def _step(self, frame: Frame) -> Decision:
+    def _step(self, frame: Frame, omitted: list[str] | None = None) -> Decision:
+        """One step (`step`, under the lock); ``omitted``: the input errors of a frame replayed from its
+        `stand_in` (they are not recomputed)."""
         t_start = time.perf_counter_ns()
         cfg = self.config
         usable = isinstance(frame, Frame)
@@ -403,10 +469,21 @@ class ArgusKernel:
         if gap > 0:  # accepted; what needs consecutive frames starts over
             self.monitor.forget_history()
             self._obs, self._cmd_before = None, None
-        table = actor_table(frame) if usable else None
-        errors = frame_input_errors(frame, cfg.max_speed, table)
-        if errors and self.strict:
-            raise InputError(errors)
+        table: np.ndarray | None = None
+        standin: dict[str, Any] | None = None
+        if omitted is not None:  # replayed from a stand-in
+            errors = list(omitted)
+            standin = stand_in(frame, errors)
+        else:
+            # bounded work (SPEC §6): a frame beyond a declared count is rejected on its counts alone
+            errors = count_errors(frame) if usable else []
+            if not errors:
+                table = actor_table(frame) if usable else None
+                errors = frame_input_errors(frame, cfg.max_speed, table)
+            if errors and self.strict:
+                raise InputError(errors)
+            if errors and (not usable or count_errors(frame) or not _serialisable(frame)):
+                standin = stand_in(frame, errors)
         if not usable:  # nothing of it is usable
             t_next = self._last_t + 1 if self._last_t is not None else 0
             frame = Frame(t_next, None, None, None, None)  # type: ignore[arg-type]  # the fail-safe empty frame
@@ -498,7 +575,7 @@ class ArgusKernel:
         self._remember(frame, errors, trajectory, vehicles)
         collision_frame = result.collision_frame if result is not None else None
         record = self._record(frame, errors, flags, collision_frame, controller, trajectory, reasons, result,
-                              plan_json, table)
+                              plan_json, table, standin)
         record["source"] = SOURCE_NAMES[source]
         if cfg.composed_safety:
             record["composed_safety"] = composed
@@ -567,12 +644,17 @@ class ArgusKernel:
 
     def _record(self, frame: Frame, errors: list[str], flags: HazardFlags, collision_frame: int | None,
                 controller: Control, trajectory: Trajectory, reasons: list[str], result: Any,
-                plan_json: dict[str, Any] | None, table: np.ndarray | None = None) -> dict[str, Any]:
-        frame_json = frame.to_json() if self._log is not None else None  # the log needs it for replay
-        try:
-            digest = frame_digest(frame, table)
-        except Exception:  # a frame too broken to hash is hashed through its repr
-            digest = hashlib.sha256(repr(frame).encode()).hexdigest()
+                plan_json: dict[str, Any] | None, table: np.ndarray | None = None,
+                standin: dict[str, Any] | None = None) -> dict[str, Any]:
+        if standin is not None:  # logged and hashed as what its decision depends on (`stand_in`)
+            frame_json: dict[str, Any] | None = standin if self._log is not None else None
+            digest = _stand_in_digest(standin)
+        else:
+            frame_json = frame.to_json() if self._log is not None else None  # the log needs it for replay
+            try:
+                digest = frame_digest(frame, table)
+            except Exception:  # a frame too broken to hash is hashed through its repr
+                digest = hashlib.sha256(repr(frame).encode()).hexdigest()
         rec: dict[str, Any] = {
             "t": frame.t,
             "input_digest": digest,

@@ -31,6 +31,8 @@ from argus_kernel.scene import Actor, ActorKind, EgoState, StopSignal
 
 __all__ = ["Leader", "PathFrame", "corridor_gap_bound", "find_leaders"]
 
+_BLOCK = 32  # segments per block of the pruned projection (`PathFrame._project_pruned`)
+
 
 @dataclass(frozen=True)
 class Leader:
@@ -70,9 +72,68 @@ class PathFrame:
         self.dir = self.seg / self.len[:, None]
 
     def project(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s along the path, lateral distance, path heading) of points (vectorised over points × segments).
+        """(s along the path, lateral distance, path heading) of points: the nearest segment (the first of
+        equally near ones).
 
-        Points beyond the path's end are projected on the extension of the last segment (s > total)."""
+        Points beyond the path's end are projected on the extension of the last segment (s > total). On long
+        paths the search is pruned by blocks of `_BLOCK` segments (`_project_pruned`), with bit-identical
+        results."""
+        xs, ys = np.asarray(x, dtype=float).reshape(-1), np.asarray(y, dtype=float).reshape(-1)
+        if self.len.shape[0] > 2 * _BLOCK and xs.shape[0]:
+            return self._project_pruned(xs, ys)
+        return self._project_all(xs, ys)
+
+    def _segment_distance(self, px: np.ndarray, py: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(clamped projection uc, distance) of offsets (px, py) from the starts of segments ``k``, elementwise
+        (the first segment extends backwards, the last one forwards)."""
+        dx_, dy_ = self.dir[k, 0], self.dir[k, 1]
+        u = px * dx_ + py * dy_
+        last = self.len.shape[0] - 1
+        lo = np.where(k == 0, -np.inf, 0.0)
+        hi = np.where(k == last, np.inf, self.len[k])
+        uc = np.clip(u, lo, hi)
+        return uc, np.hypot(px - uc * dx_, py - uc * dy_)
+
+    def _project_pruned(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`project` on a long path: a segment block whose bounding box is farther from a point than some
+        path vertex cannot hold its nearest segment (with a margin far above rounding), so only the other
+        blocks are searched, elementwise with the same arithmetic as `_project_all`."""
+        n = self.len.shape[0]
+        nb = -(-n // _BLOCK)
+        ends = self.start + self.seg
+        pad = nb * _BLOCK - n
+        lo = np.minimum(self.start, ends)
+        hi = np.maximum(self.start, ends)
+        lo = np.vstack([lo, np.repeat(lo[-1:], pad, axis=0)]).reshape(nb, _BLOCK, 2).min(axis=1)
+        hi = np.vstack([hi, np.repeat(hi[-1:], pad, axis=0)]).reshape(nb, _BLOCK, 2).max(axis=1)
+        gx = np.maximum(np.maximum(lo[None, :, 0] - xs[:, None], xs[:, None] - hi[None, :, 0]), 0.0)
+        gy = np.maximum(np.maximum(lo[None, :, 1] - ys[:, None], ys[:, None] - hi[None, :, 1]), 0.0)
+        lower = np.hypot(gx, gy)
+        lower[:, 0] = 0.0  # the first and last segments extend to infinity: their blocks are always searched
+        lower[:, -1] = 0.0
+        first = self.start[::_BLOCK]  # one vertex per block: an upper bound on the nearest distance
+        upper = np.hypot(xs[:, None] - first[None, :, 0], ys[:, None] - first[None, :, 1]).min(axis=1)
+        keep = lower <= upper[:, None] * (1.0 + 1e-9) + 1e-6
+        pi, bi = np.nonzero(keep)  # row-major: points ascending, blocks ascending within a point
+        p = np.repeat(pi, _BLOCK)
+        k = (bi[:, None] * _BLOCK + np.arange(_BLOCK)[None, :]).reshape(-1)
+        valid = k < n
+        p, k = p[valid], k[valid]
+        px = xs[p] - self.start[k, 0]
+        py = ys[p] - self.start[k, 1]
+        uc, d = self._segment_distance(px, py, k)
+        starts = np.flatnonzero(np.r_[True, p[1:] != p[:-1]])
+        best = np.minimum.reduceat(d, starts)
+        hit = np.flatnonzero(d == best[np.searchsorted(starts, np.arange(p.shape[0]), side="right") - 1])
+        _, at = np.unique(p[hit], return_index=True)
+        sel = hit[at]  # the first nearest segment of every point
+        kk = k[sel]
+        heading = np.arctan2(self.dir[kk, 1], self.dir[kk, 0])
+        return self.s0[kk] + uc[sel], d[sel], heading
+
+    def _project_all(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`project` against every segment (vectorised over points × segments)."""
+        x, y = xs, ys
         px = np.asarray(x, dtype=float)[:, None] - self.start[None, :, 0]
         py = np.asarray(y, dtype=float)[:, None] - self.start[None, :, 1]
         u = px * self.dir[None, :, 0] + py * self.dir[None, :, 1]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LIMITS", "Limits", "range_errors"]
+__all__ = ["LIMITS", "Limits", "count_errors", "range_errors"]
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,39 @@ class Limits:
 
 
 LIMITS = Limits()
+
+
+def count_errors(frame: object, lim: Limits = LIMITS) -> list[str]:
+    """The declared counts a frame exceeds (waypoints, actors, stop signals, boundaries, boundary vertices),
+    read from lengths and shapes alone: O(1) in the size of the input, plus one shape per boundary when
+    their number is in range (docs/specification.md §6 "bounded work"). A frame that exceeds a count is
+    rejected on its counts; nothing reads its contents. [] when every count is in range or a count cannot be
+    read (the full check then reports the frame)."""
+    try:
+        ads, scene = getattr(frame, "ads", None), getattr(frame, "scene", None)
+        out: list[str] = []
+        wps = getattr(ads, "waypoints", None)
+        if isinstance(wps, np.ndarray) and wps.ndim >= 1 and wps.shape[0] > lim.waypoints:
+            out.append(f"frame.ads.waypoints: at most {lim.waypoints} waypoints, got {wps.shape[0]}")
+        speed = getattr(ads, "speed", None)
+        if isinstance(speed, np.ndarray) and speed.size > lim.waypoints:
+            out.append(f"frame.ads.speed: at most {lim.waypoints} speeds, got {speed.size}")
+        for name, limit, what in (("actors", lim.actors, "actors"), ("stop_signals", lim.stop_signals, "")):
+            items = getattr(scene, name, None)
+            if isinstance(items, tuple) and len(items) > limit:
+                out.append(f"frame.scene.{name}: at most {limit}{' ' + what if what else ''}, got {len(items)}")
+        bounds = getattr(scene, "road_boundaries", None)
+        if isinstance(bounds, tuple):
+            if len(bounds) > lim.boundaries:
+                out.append(f"frame.scene.road_boundaries: at most {lim.boundaries} polylines, got {len(bounds)}")
+            else:
+                vertices = sum(int(b.shape[0]) for b in bounds if isinstance(b, np.ndarray) and b.ndim >= 1)
+                if vertices > lim.boundary_vertices:
+                    out.append(f"frame.scene.road_boundaries: at most {lim.boundary_vertices} vertices, "
+                               f"got {vertices}")
+        return out
+    except Exception:  # fail-safe: a hostile object; `Frame.problems` names it
+        return []
 
 
 def range_errors(ego: object, waypoints: np.ndarray, speeds: np.ndarray, table: np.ndarray | None,

@@ -155,3 +155,34 @@ def test_a_config_not_matching_its_digest_is_tampered(tmp_path: Path, field: str
     p.write_text("\n".join(text), encoding="utf-8")
     r = replay(str(p))
     assert r.outcome == "tampered" and "digest" in r.message, r
+
+
+def test_frames_beyond_the_declared_counts_and_unserialisable_ones_replay_from_stand_ins(tmp_path: Path) -> None:
+    """Bounded work (issue 13): a frame beyond a declared count is rejected on its counts, logged as a
+    bounded stand-in, and still replays bit-identically; so do frames too hostile to serialise, a frame
+    that is not a Frame and a late oversize frame (rejected by sequencing)."""
+    from argus_kernel.testing import HostileObject
+
+    p = tmp_path / "s.jsonl"
+    k = ArgusKernel(audit_path=str(p))
+    many = np.column_stack([np.linspace(1.0, 1e4, 200_000), np.zeros(200_000)])
+    good = frame(1)
+    oversize = Frame(2, good.ego, Trajectory(many, 8.0), good.scene, good.nav_point)
+    hostile = Frame(3, HostileObject(), good.ads, good.scene, good.nav_point)  # type: ignore[arg-type]
+    late = Frame(1, good.ego, Trajectory(many, 8.0), good.scene, good.nav_point)
+    decisions = [k.step(f) for f in (frame(0), good, oversize, hostile, None, late, frame(7))]  # type: ignore[arg-type]
+    k.close()
+    over = decisions[2].record
+    assert over["input_errors"] == ["frame.ads.waypoints: at most 1000 waypoints, got 200000"]
+    assert over["controller"] == "MITIGATOR" and decisions[5].record["rejected"] is True
+    size = p.stat().st_size
+    assert size < 200_000, f"the oversize frames were logged in full ({size} bytes)"
+    r = replay(str(p))
+    assert r.ok and r.outcome == "sealed" and r.frames == 7, r
+    # the stand-in's reasons are in the hash chain: editing them is tampering
+    rows = lines(p)
+    n = next(i for i, x in enumerate(rows) if x and "at most 1000 waypoints" in x)
+    rows[n] = rows[n].replace("got 200000", "got 200001")
+    p.write_text("\n".join(rows), encoding="utf-8")
+    r = replay(str(p))
+    assert not r.ok, r

@@ -91,3 +91,44 @@ def test_release_preset_uses_per_kind_standstill_gaps() -> None:
     p = {kind: paper.speed(5.0, [Leader("x", kind, 7.0, 0.0, "corridor")], 13.9)[1]
          for kind in ("vehicle", "pedestrian")}
     assert p["vehicle"] == p["pedestrian"]  # one (s0, T) for every kind in the paper preset
+
+
+def _pruned_path(kind: int, n: int, rng: np.random.Generator) -> np.ndarray:
+    if kind == 0:
+        return np.column_stack([np.linspace(1.0, 900.0, n), 2.0 * np.sin(np.linspace(0.0, 30.0, n))])
+    if kind == 1:
+        return np.cumsum(rng.normal(0.0, 1.0, (n, 2)), axis=0)
+    if kind == 2:  # integer lattice: equally near segments and repeated points
+        return np.cumsum(rng.integers(-1, 2, (n, 2)), axis=0).astype(float)
+    th = np.linspace(0.0, 12.0 * np.pi, n)  # a path that loops over itself
+    return np.column_stack([20.0 * np.cos(th), 20.0 * np.sin(th)])
+
+
+@pytest.mark.parametrize("kind", range(4))
+def test_pruned_projection_is_bit_identical_to_the_full_search(kind: int) -> None:
+    """Bounded work (issue 13): on long paths `PathFrame.project` prunes segment blocks; it must pick the
+    same segment (the first of equally near ones) and give the same floats as the search over every
+    segment, on straight, random-walk, lattice (ties) and self-overlapping paths."""
+    rng = np.random.default_rng(kind)
+    for _ in range(40):
+        wps = _pruned_path(kind, int(rng.integers(70, 1001)), rng)
+        frame = PathFrame(np.vstack([[0.0, 0.0], wps]))
+        m = int(rng.integers(1, 257))
+        lo, hi = wps.min(axis=0) - 50.0, wps.max(axis=0) + 50.0
+        x, y = rng.uniform(lo[0], hi[0], m), rng.uniform(lo[1], hi[1], m)
+        if kind == 2:
+            x, y = np.round(x), np.round(y)
+        full, pruned = frame._project_all(x, y), frame.project(x, y)
+        for a, b in zip(full, pruned, strict=True):
+            assert np.array_equal(a, b)
+
+
+def test_pruned_projection_searches_the_end_blocks_always() -> None:
+    """The pruning's one subtle step: the first and last segments extend to infinity, so their blocks'
+    bounding boxes are no lower bound. A U-turn whose last segment points back at a far point: the point
+    lies on that extension (lateral 0) though the last block's box is 250 m away and a vertex 100 m."""
+    out = np.column_stack([np.linspace(1.0, 300.0, 300), np.zeros(300)])
+    back = np.column_stack([np.linspace(300.0, 250.0, 60), np.full(60, 100.0)])
+    frame = PathFrame(np.vstack([[0.0, 0.0], out, [[300.0, 50.0]], back]))
+    s, lat, _ = frame.project(np.array([0.0]), np.array([100.0]))
+    assert lat[0] == pytest.approx(0.0, abs=1e-9) and s[0] > frame.total
