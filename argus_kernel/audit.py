@@ -265,6 +265,7 @@ def replay(path: str, key: bytes | None = None) -> ReplayResult:
                 continue
             logged = obj["record"]
             raw = logged.get("frame")
+            kernel._replay_deadline = logged.get("deadline") or {}  # deadline events from the log, not the clock
             if isinstance(raw, dict) and "omitted" in raw:  # a frame kept as a stand-in (kernel.stand_in)
                 decision = kernel.replay_stand_in(raw)
             else:

@@ -43,7 +43,7 @@ _T = TypeVar("_T")
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
 _BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
                                  "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict",
-                                 "envelope_enabled", "composed_safety")
+                                 "envelope_enabled", "composed_safety", "deadline")
 IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
 """Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
 
@@ -429,6 +429,15 @@ class KernelConfig:
         50.0, unit="ms", rng=FieldRange("float", 0.0, 1000.0, low_open=True),
         source=f"SPEC §5 F-d (step time far below one frame); {_SRC_CHOICE} (one frame period)",
         doc="Per-frame step-time budget that audit records and benchmarks report against.",
+    )
+    deadline: bool = _param(
+        False, unit="-", admissible="True | False",
+        source="SPEC §6 revision 2 (on a budget overrun a fail-safe decision is still returned in time); "
+        "argus_kernel choice: opt-in, as reading the clock in a decision costs determinism",
+        doc="Act on `frame_budget_ms`: a step whose elapsed time exceeds it after the monitor skips the leader "
+        "search and counts the frame imminent (fail closed), and one that exceeds it before the mitigator "
+        "plans dispatches the stop. The event is part of the decision (`record['deadline']`): replay takes "
+        "it from the log, not from the clock. Off: the overrun is only recorded.",
     )
 
     def __post_init__(self) -> None:

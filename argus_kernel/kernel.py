@@ -267,6 +267,7 @@ class ArgusKernel:
         self._obs: Observation | None = None  # the assumption monitors' memory (previous frame)
         self._cmd_before: float | None = None  # the command dispatched two frames ago
         self._pose: tuple[float, float, float, float] | None = None  # last known good (x, y, heading, speed)
+        self._replay_deadline: dict[str, Any] | None = None  # replay: the logged deadline events, not the clock
         self._lock = threading.Lock()  # one kernel serves one vehicle: concurrent steps are serialised
         self.audit_ok = True  # False once an audit write failed (the log is then closed; decisions go on)
         # audit_key: HMAC-SHA256 key of the log (default: ARGUS_AUDIT_KEY / ARGUS_AUDIT_KEY_FILE, else none)
@@ -511,10 +512,24 @@ class ArgusKernel:
         composed: dict[str, Any] | None = None
         assumptions: list[dict[str, Any]] = []
         vehicles: tuple[tuple[int | str, float], ...] = ()
+        deadline: list[str] = []
+
+        def late(stage: str) -> bool:
+            """`KernelConfig.deadline`: is the budget exceeded at this stage (replay: did the log say so)?"""
+            if self._replay_deadline is not None:
+                hit = stage in self._replay_deadline.get("stages", ())
+            else:
+                hit = cfg.deadline and (time.perf_counter_ns() - t_start) / 1e6 > cfg.frame_budget_ms
+            if hit:
+                deadline.append(stage)
+            return hit
+
         if cfg.composed_safety and not errors and result is not None:
             t0 = time.perf_counter_ns()
             try:
-                if self.gate.control is Control.MITIGATOR and (flags.collision or flags.signal or flags.stall):
+                if late("composed"):  # no time for the leader search: fail closed, as for a failed check
+                    switch, composed = True, {"skipped": "deadline: frame budget exceeded after the monitor"}
+                elif self.gate.control is Control.MITIGATOR and (flags.collision or flags.signal or flags.stall):
                     # the gate keeps the mitigator in control and restarts Br whatever imminent says
                     # (SPEC §2 step 2; the G0 premise says exactly this): the leader search can wait
                     switch, composed = False, {"skipped": "another hazard flag holds the mitigator in control"}
@@ -526,8 +541,9 @@ class ArgusKernel:
                 switch, composed = True, {"error": f"{type(err).__name__}: {err}"}
             if switch or assumptions:
                 flags = HazardFlags(flags.collision, flags.signal, flags.stall, True)
-                reasons.append("imminent: " + ("the ADS's command exceeds a leader's braking envelope"
-                                               if switch else "an assumption of G0 is violated"))
+                why = ("the frame budget was exceeded before the leader search (deadline, fail closed)"
+                       if "composed" in deadline else "the ADS's command exceeds a leader's braking envelope")
+                reasons.append("imminent: " + (why if switch else "an assumption of G0 is violated"))
             timings["composed_ms"] = (time.perf_counter_ns() - t0) / 1e6
         control_before = self.gate.control
         planned: Trajectory | None = None
@@ -537,7 +553,9 @@ class ArgusKernel:
         def plan() -> bool:
             nonlocal planned, plan_json, plan_leaders
             t1 = time.perf_counter_ns()
-            if result is not None:
+            if result is not None and late("plan"):
+                reasons.append("deadline: frame budget exceeded before the mitigator planned: stop trajectory")
+            elif result is not None:
                 try:
                     made = self.mitigator.plan(frame, result, _observed_bounds(assumptions))
                     if not made.trajectory.problems():
@@ -585,6 +603,8 @@ class ArgusKernel:
         timings["step_ms"] = (time.perf_counter_ns() - t_start) / 1e6
         record["timings"] = timings
         record["overrun"] = timings["step_ms"] > cfg.frame_budget_ms
+        if deadline:
+            record["deadline"] = {"stages": deadline, "budget_ms": cfg.frame_budget_ms}
         if gap > 0:
             record["gap"] = gap
             reasons.append(f"frame gap: {gap} frame(s) missing; actor histories and C^(t-1) start over")

@@ -268,7 +268,8 @@ def test_every_field_is_documented() -> None:
 
 def test_field_ranges_cover_numeric_fields_and_contain_defaults() -> None:
     flags = {"envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
-             "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict", "composed_safety"}
+             "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict", "composed_safety",
+             "deadline"}
     numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps", *flags}
     assert set(FIELD_RANGES) == numeric
     for cfg in (KernelConfig.paper(), KernelConfig.argus_release()):

@@ -213,6 +213,32 @@ def test_a_non_finite_prediction_from_finite_inputs_counts_as_a_hazard(monkeypat
     assert d.flags.collision and any("non-finite prediction" in r for r in d.record["reasons"])
 
 
+def test_deadline_on_a_budget_overrun_returns_the_stop_and_replays_from_the_log(tmp_path: Path) -> None:
+    """SPEC §6 revision 2 (issue 13): with `deadline`, a step over its budget skips the leader search
+    (imminent, fail closed) and the plan (stop trajectory); the events are in the decision, and replay
+    takes them from the log, not from the clock."""
+    from argus_kernel.config import KernelConfig
+
+    cfg = KernelConfig().replace(deadline=True, frame_budget_ms=1e-3)  # every step overruns 1 µs
+    p = tmp_path / "d.jsonl"
+    k = ArgusKernel(cfg, audit_path=str(p))
+    decisions = [k.step(frame(t, x=0.4 * t)) for t in range(12)]
+    k.close()
+    for d in decisions:
+        assert d.record["deadline"]["stages"] == ["composed", "plan"], d.record.get("deadline")
+        assert d.controller is Control.MITIGATOR and d.flags.imminent
+        assert d.trajectory.speed == 0.0 and d.record["source"] == "stop"
+    assert replay(str(p)).outcome == "sealed"
+    # the clock is not read on replay: a kernel told "no event" plans although it is over budget
+    k2 = ArgusKernel(cfg)
+    k2._replay_deadline = {}
+    d2 = k2.step(frame(0))
+    assert "deadline" not in d2.record and d2.record["source"] != "stop"
+    # off (the default): the overrun is recorded and nothing else changes
+    off = ArgusKernel(KernelConfig().replace(frame_budget_ms=1e-3)).step(frame(0))
+    assert off.record["overrun"] is True and "deadline" not in off.record and off.controller is Control.ADS
+
+
 HOSTILE_FRAMES = [0]
 
 
