@@ -43,7 +43,8 @@ _T = TypeVar("_T")
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
 _BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
                                  "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict",
-                                 "envelope_enabled", "composed_safety", "deadline")
+                                 "envelope_enabled", "composed_safety", "deadline",
+                                 "stop_lines")
 IDM_GAP_KINDS: tuple[str, ...] = ("pedestrian", "red_light", "static", "stop_sign", "vehicle")
 """Keys of ``KernelConfig.idm_kind_gaps`` (leader kinds of the mitigator, SPEC §4 / §7)."""
 
@@ -132,9 +133,13 @@ _PAPER_IDM = "paper §Hazard Mitigator 'Leading Actor Augmentation' and §Intell
 class KernelConfig:
     """All kernel parameters (SPEC §1). Frozen; constructing an invalid one raises ``ConfigError``.
 
-    Defaults are the paper's values plus revision 2's composed safety (``KernelConfig.paper()`` is the
-    paper exactly); ``KernelConfig.argus_release()`` is the
-    public Argus v1.0 release's choice (SPEC §7). Each field's unit, range and source: ``FIELD_DOCS``.
+    Presets (SPEC §7 revision 2). ``KernelConfig()`` is road-ready: the paper's values plus every option the
+    closed loop showed is needed on real roads (0.5 m grid, inflations that leave a 3.5 m lane beside an
+    obstacle or an edge open, the mitigator's swept-path colliders, left-hand overtaking, side colliders not
+    leaders, the clearance cap, strict recovery, the yellow-light rule, stop lines, composed safety).
+    ``KernelConfig.paper()`` is the paper exactly; ``KernelConfig.argus_release()`` the public Argus v1.0
+    release's choices. docs/integration.md says which to use when. Each field's unit, range and source:
+    ``FIELD_DOCS`` (a field's source names the paper's value where the default differs).
     Float fields accept ints and store floats, so equal configurations have equal ``digest()``.
     """
 
@@ -205,12 +210,22 @@ class KernelConfig:
         doc="If set, a collision predicted within this time of frame t also sets the collision flag.",
     )
     yellow_stop_decel: float | None = _param(
-        None, unit="m/s²", rng=FieldRange("float", 0.0, 20.0, low_open=True, optional=True),
-        source="argus_kernel choice beyond the paper (SPEC §3: a light's region is active while RED); issue 6",
+        4.0, unit="m/s²", rng=FieldRange("float", 0.0, 20.0, low_open=True, optional=True),
+        source="argus_kernel choice beyond the paper (SPEC §3: a light's region is active while RED); issue 6"
+        "; road-ready default (SPEC §7 revision 2); paper(): None",
         doc="If set, a YELLOW light's region is active too while the ego can still stop before its line "
         "braking at this deceleration (v² / 2b ≤ the distance from the ego's front to the line), as traffic "
         "law asks; None: only RED is active (SPEC §3). Without it a light that turns red inside the "
         "ego's stopping distance cannot be obeyed by any controller.",
+    )
+    stop_lines: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="SPEC §3 revision 2 (stop lines, default preset); False in the paper and release presets",
+        doc="Signal flag = the predicted ego front crosses a binding stop line within the horizon (a RED light, a "
+        "YELLOW one while `yellow_stop_decel` can still stop before it, a stop sign the ego has not stopped "
+        "at), whatever the ego's speed now; a stopped ego whose plan crosses is flagged, so control never "
+        "goes back to it. False: the paper's rule (a region met with the predicted speed > ε at every frame "
+        "it is met), under which a stopped ego creeps over the line of a long red.",
     )
     stop_region_size: float = _param(
         3.0, unit="m", rng=FieldRange("float", 0.0, 20.0, low_open=True),
@@ -250,8 +265,9 @@ class KernelConfig:
     )
     # --- hazard mitigator (SPEC §4) -----------------------------------------------------------------------
     grid_cell: float = _param(
-        1.0, unit="m", rng=FieldRange("float", 0.1, 10.0),
-        source=f"{_PAPER_MIT} 'Occupancy Map Generation' (1.0 m); SPEC §4",
+        0.5, unit="m", rng=FieldRange("float", 0.1, 10.0),
+        source=f"{_PAPER_MIT} 'Occupancy Map Generation' (1.0 m); SPEC §4"
+        "; road-ready default (SPEC §7 revision 2); paper(): 1.0",
         doc="Occupancy-grid cell size.",
     )
     perception_range: float = _param(
@@ -260,15 +276,17 @@ class KernelConfig:
         doc="Half-side of the square occupancy grid centred on the ego.",
     )
     road_boundary_inflation: float | None = _param(
-        None, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
-        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option",
+        1.2, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
+        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option"
+        "; road-ready default (SPEC §7 revision 2); paper(): None",
         doc="Inflation of road boundaries in the occupancy grid. The SPEC's half ego length (2.45 m) closes "
         "an edge lane of 3.5 m (its centre is 1.75 m from the boundary); set e.g. half the ego width plus a "
         "margin for realistic roads.",
     )
     obstacle_inflation: float | None = _param(
-        None, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
-        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option",
+        1.3, unit="m", rng=FieldRange("float", 0.0, 10.0, optional=True),
+        source="SPEC §4 (None: half the ego length, as SPEC and paper say); a value is an argus_kernel option"
+        "; road-ready default (SPEC §7 revision 2); paper(): None",
         doc="Inflation of static obstacles in the occupancy grid. The SPEC's half ego length (2.45 m) leaves no "
         "traversable cell beside a car parked in a 3.5 m lane of a two-lane road (issue 6 evaluation); "
         "half the ego width plus a margin passes it, the smoothed path is still re-checked on the grid.",
@@ -284,8 +302,9 @@ class KernelConfig:
         doc="A* step cost += weight · |heading change| (rad) between consecutive steps.",
     )
     astar_right_weight: float = _param(
-        0.0, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
-        source=f"{_SRC_CHOICE} beyond the paper (0: the paper's symmetric A*); issue 6 evaluation",
+        2.0, unit="m/m", rng=FieldRange("float", 0.0, 100.0),
+        source=f"{_SRC_CHOICE} beyond the paper (0: the paper's symmetric A*); issue 6 evaluation"
+        "; road-ready default (SPEC §7 revision 2); paper(): 0.0",
         doc="A* step cost += weight · cell for cells more than 0.5 m right of the start's reference line: "
         "detours pass obstacles on the left, as overtaking rules ask, instead of flipping sides per frame.",
     )
@@ -362,22 +381,25 @@ class KernelConfig:
         "keeps only the nearest actor in the corridor (ablation 'w/o augmentation'; both False: IDM-only).",
     )
     mitigator_path_colliders: bool = _param(
-        False, unit="-", admissible="True | False",
-        source="argus_kernel choice beyond the paper (SPEC §4 lists the leaders of the ADS path only); issue 6",
+        True, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4 lists the leaders of the ADS path only); issue 6"
+        "; road-ready default (SPEC §7 revision 2); paper(): False",
         doc="Also add as leaders the actors predicted to meet the ego along the mitigator's own rerouted path "
         "(ego tracking prediction vs the monitor's actor boxes; same-lane followers excluded), so a "
         "rerouted lane change yields to traffic in the target lane. Only lowers the dispatched speed.",
     )
     mitigator_clear_side_colliders: bool = _param(
-        False, unit="-", admissible="True | False",
-        source="argus_kernel choice beyond the paper (SPEC §4: every predicted collider is a leader); issue 6",
+        True, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4: every predicted collider is a leader); issue 6"
+        "; road-ready default (SPEC §7 revision 2); paper(): False",
         doc="A predicted colliding vehicle that crosses or comes head-on (heading ≥ 60° off the path) and whose "
         "near edge along the path is already behind the ego's front bumper is not a leader: braking cannot "
         "keep it off the ego's side and only holds the ego in its path, so the ego drives on and clears it.",
     )
     recovery_strict: bool = _param(
-        False, unit="-", admissible="True | False",
-        source="argus_kernel choice beyond the paper (paper Eq. recovery ORs the takeover flags); issue 6",
+        True, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (paper Eq. recovery ORs the takeover flags); issue 6"
+        "; road-ready default (SPEC §7 revision 2); paper(): False",
         doc="While the mitigator drives, the ADS trajectory's collision flag is 'some collision is predicted' "
         "(C^t exists), not the paper's C^t ≤ C^{t−1}: that test asks whether the ADS shows a tendency to "
         "avoid the hazard, which its successive trajectories cannot show while it does not drive (a "
@@ -392,8 +414,9 @@ class KernelConfig:
         "for it (recovery_strict).",
     )
     reroute_clearance_cap: bool = _param(
-        False, unit="-", admissible="True | False",
-        source="argus_kernel choice beyond the paper (SPEC §4: fixed inflations); issue 6",
+        True, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (SPEC §4: fixed inflations); issue 6"
+        "; road-ready default (SPEC §7 revision 2); paper(): False",
         doc="The occupancy grid's boundary and obstacle inflations never exceed the ego's current clearance "
         "from them (minus one cell diagonal): an ego already closer than the inflation (a hand-back beside "
         "a parked car, an ADS hugging the road edge) is not sent on a sharp sideways escape out of its own "
@@ -476,16 +499,21 @@ class KernelConfig:
 
     @classmethod
     def paper(cls) -> KernelConfig:
-        """The paper's parameters: ``KernelConfig()`` without revision 2's composed-safety switching (the
-        paper has none)."""
-        return cls(composed_safety=False)
+        """The paper exactly (SPEC §7; the first revision's defaults): 1 m grid, inflations of half the ego
+        length, the paper's leaders, recovery and signal rules, and no composed-safety switching. It stalls
+        on two-lane roads with 3.5 m lanes and edges (no free cell beside the inflated edges): for
+        reproducing the paper, not for driving."""
+        return cls(composed_safety=False, stop_lines=False, grid_cell=1.0, road_boundary_inflation=None,
+                   obstacle_inflation=None, mitigator_path_colliders=False, astar_right_weight=0.0,
+                   mitigator_clear_side_colliders=False, reroute_clearance_cap=False, recovery_strict=False,
+                   yellow_stop_decel=None)
 
     @classmethod
     def argus_release(cls) -> KernelConfig:
         """The public Argus v1.0 release's choices (SPEC §7): l = 3, N = 200, H = 40, 1.01 s collision window,
-        IDM a = 24, b = 8.7, per-kind (s0, T); M = 5 and R = 20 as in the paper."""
-        return cls(
-            composed_safety=False,
+        IDM a = 24, b = 8.7, per-kind (s0, T); M = 5 and R = 20 as in the paper; everything else as
+        `paper` (the release has none of revision 2's road-ready options)."""
+        return cls.paper().replace(
             l=3,
             N=200,
             horizon=40,

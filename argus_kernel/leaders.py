@@ -24,6 +24,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -32,6 +33,7 @@ from argus_kernel.scene import Actor, ActorKind, EgoState, StopSignal
 __all__ = ["Leader", "PathFrame", "corridor_gap_bound", "find_leaders"]
 
 _BLOCK = 32  # segments per block of the pruned projection (`PathFrame._project_pruned`)
+_PRUNE_AT = 24_000  # points × segments above which pruning pays for its fixed cost (measured: ~0.2 ms)
 
 
 @dataclass(frozen=True)
@@ -75,11 +77,11 @@ class PathFrame:
         """(s along the path, lateral distance, path heading) of points: the nearest segment (the first of
         equally near ones).
 
-        Points beyond the path's end are projected on the extension of the last segment (s > total). On long
-        paths the search is pruned by blocks of `_BLOCK` segments (`_project_pruned`), with bit-identical
-        results."""
+        Points beyond the path's end are projected on the extension of the last segment (s > total). With
+        many points on a long path the search is pruned by blocks of `_BLOCK` segments (`_project_pruned`),
+        with bit-identical results."""
         xs, ys = np.asarray(x, dtype=float).reshape(-1), np.asarray(y, dtype=float).reshape(-1)
-        if self.len.shape[0] > 2 * _BLOCK and xs.shape[0]:
+        if self.len.shape[0] > 2 * _BLOCK and xs.shape[0] * self.len.shape[0] > _PRUNE_AT:
             return self._project_pruned(xs, ys)
         return self._project_all(xs, ys)
 
@@ -170,19 +172,26 @@ def _at_side(actor: Actor, rel: float, near_edge: float, half_l: float) -> bool:
 def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], colliders: tuple[int | str, ...],
                  signals: tuple[StopSignal, ...], active_signal_ids: tuple[int | str, ...],
                  blockage: tuple[float, float] | None, *, stop_region_size: float,
-                 clear_side_colliders: bool = False) -> list[Leader]:
+                 clear_side_colliders: bool = False, cache: dict[str, Any] | None = None) -> list[Leader]:
     """The leaders of SPEC §4 for the ego following `path` (see module docstring). With
     ``clear_side_colliders`` (`KernelConfig.mitigator_clear_side_colliders`), a colliding vehicle that
-    crosses or comes head-on and has already reached the ego's side is not a leader (`_at_side`)."""
-    frame = PathFrame(path)
+    crosses or comes head-on and has already reached the ego's side is not a leader (`_at_side`).
+    ``cache``: a dict the caller keeps for calls with the same ego, path and actors (only ``colliders``
+    differ): the path frame and the actors' projections are computed once."""
+    cache = {} if cache is None else cache
+    frame = cache.get("frame")
+    if frame is None:
+        frame = cache["frame"] = PathFrame(path)
     half_w = 0.5 * ego.width
     half_l = 0.5 * ego.length
     leaders: list[Leader] = []
     collider_set = set(colliders)
     if actors:
-        xs = np.array([a.x for a in actors])
-        ys = np.array([a.y for a in actors])
-        s, lat, ph = frame.project(xs, ys)
+        if "actors" not in cache:
+            xs = np.array([a.x for a in actors])
+            ys = np.array([a.y for a in actors])
+            cache["actors"] = frame.project(xs, ys)
+        s, lat, ph = cache["actors"]
         # an actor farther from the path than half the ego width plus its half extent across the path
         # (`_extent_along` at rel + π/2, here vectorised with a 1e-9 allowance for rounding, so the screen
         # only drops actors the exact test below would put outside the corridor) leads nothing, unless it

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -111,12 +112,12 @@ class HazardMitigator:
         return best, idm_speed, env, binding
 
     def _leaders(self, frame: Frame, rr: Reroute, monitor: MonitorResult,
-                 colliders: tuple[int | str, ...]) -> tuple[Leader, ...]:
+                 colliders: tuple[int | str, ...], cache: dict[str, Any] | None = None) -> tuple[Leader, ...]:
         cfg = self.config
         leaders = tuple(find_leaders(frame.ego, rr.waypoints, frame.scene.actors, colliders,
                                      frame.scene.stop_signals, monitor.active_signals,
                                      rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size,
-                                     clear_side_colliders=cfg.mitigator_clear_side_colliders))
+                                     clear_side_colliders=cfg.mitigator_clear_side_colliders, cache=cache))
         if not cfg.mitigator_augmentation:  # RQ4 ablation: plain IDM behind the nearest actor in the corridor
             leaders = tuple(lead for lead in leaders if lead.reason == "corridor" and lead.kind != "static")
         return leaders
@@ -189,14 +190,15 @@ class HazardMitigator:
                      search=cfg.mitigator_rerouting)  # False: RQ4 ablation, the Bézier reference, no A*
         speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
         v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
-        leaders = self._leaders(frame, rr, monitor, monitor.colliders)
+        cache: dict[str, Any] = {}  # one path frame and projection for both leader searches of this plan
+        leaders = self._leaders(frame, rr, monitor, monitor.colliders, cache)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
             moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent)
             extra = tuple(i for i in moving if i not in monitor.colliders)
             if extra or swept:
-                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra) + swept
+                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra, cache) + swept
                 speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)

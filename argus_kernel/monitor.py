@@ -11,7 +11,11 @@ t … t+H (`argus_kernel.prediction`), then evaluates:
   of travel. A stop sign's region is active until the ego's box at frame t meets it with speed < ε (then
   it is deactivated for the rest of this monitor's run); a traffic light's region is active while RED.
   Signal flag = some active region is met by the predicted ego boxes and the predicted ego speed is > ε at
-  every frame where it is met (paper Eq. signal).
+  every frame where it is met (paper Eq. signal; `KernelConfig.paper()`). With `KernelConfig.stop_lines`
+  (the default, SPEC §3 revision 2) a light binds while RED, and while YELLOW as long as the ego can still
+  stop before its line (`yellow_stop_decel`); a stop sign binds until the ego has stopped in its region;
+  signal flag = the predicted ego front crosses a binding line within the horizon (`crosses_stop_line`),
+  whatever the ego's speed now: a stopped ego whose plan goes on is flagged, so it never gets control back.
 * Stall flag = ego speed at t < ε and the ego box at t meets no stop-signal region, active or not (paper
   Eq. stall, ValidStop).
 
@@ -40,7 +44,7 @@ from argus_kernel.prediction import (
 )
 from argus_kernel.scene import ActorKind, Frame, SignalKind, SignalState
 
-__all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "recovery_flags", "stop_region"]
+__all__ = ["HazardMonitor", "MonitorResult", "collision_rule", "crosses_stop_line", "recovery_flags", "stop_region"]
 
 _OBEYED_MAX = 1024
 """Stop signs remembered as obeyed (SPEC §3: deactivated for the run); beyond this many the oldest is
@@ -266,6 +270,11 @@ class HazardMonitor:
             if not is_active:
                 continue
             active.append(sig.id)
+            if cfg.stop_lines:  # SPEC §3 revision 2: the plan crosses a binding line, whatever the speed now
+                if crosses_stop_line(ego.x, ego.y, ego.c, ego.s, 0.5 * frame.ego.length, 0.5 * frame.ego.width,
+                                     sig.x, sig.y, sig.heading, cfg.stop_region_size):
+                    violated.append(sig.id)
+                continue
             met = obb_overlap(ego.x, ego.y, ego.c, ego.s, ego.hl, ego.hw, rx, ry, cr, sr, 0.5 * rl, 0.5 * rw)
             if met.any() and bool(np.all(ego.v[met] > eps)):
                 violated.append(sig.id)
@@ -276,6 +285,30 @@ class HazardMonitor:
         flags = HazardFlags(collision=bool(collision), signal=bool(violated), stall=bool(stall))
         return MonitorResult(t, flags, c_t, prev_c, colliders, collider_frames, ego, actors, ids, kinds,
                              overlap, controls, tuple(active), tuple(violated), in_region, tuple(notes))
+
+
+def crosses_stop_line(x: np.ndarray, y: np.ndarray, c: np.ndarray, s: np.ndarray, half_length: float,
+                      half_width: float, line_x: float, line_y: float, heading: float, size: float) -> bool:
+    """SPEC §3 revision 2: does the predicted ego front cross the stop line at (line_x, line_y) (travel
+    direction ``heading``, the line ``size`` wide across it) within the horizon? The ego's centres
+    (x, y) and heading cosines/sines (c, s) over frames t … t+H; its front centre is ``half_length``
+    ahead (the ego's own half length, not the enlarged box: the line is a rule, not an uncertain actor).
+    It crosses when the front is not past the line at frame t and is past it at a later frame, with the
+    front edge (± ``half_width``) reaching the line's span (± size/2) at the first such frame. A front
+    already past the line at t does not cross it (an ego that entered on a yellow it could not stop for
+    clears the junction)."""
+    cu, su = math.cos(heading), math.sin(heading)
+    fx = np.asarray(x) + half_length * np.asarray(c) - line_x
+    fy = np.asarray(y) + half_length * np.asarray(s) - line_y
+    along = fx * cu + fy * su
+    if not along.shape[0] or not along[0] <= 0.0:
+        return False
+    past = np.flatnonzero(along > 0.0)
+    if not past.shape[0]:
+        return False
+    i = int(past[0])
+    lateral = float(-fx[i] * su + fy[i] * cu)
+    return abs(lateral) <= 0.5 * size + half_width
 
 
 def _can_stop_before(frame: Frame, x: float, y: float, heading: float, decel: float | None) -> bool:

@@ -45,7 +45,7 @@ __all__ = [
 ]
 
 
-CONFIG = KernelConfig()
+CONFIG = KernelConfig.paper()  # SPEC §4's grid (1 m cells, half-ego-length inflation), as the properties state it
 
 
 @dataclass(frozen=True)

@@ -46,9 +46,13 @@ def test_enclosed_goal_is_found_without_a_whole_grid_search() -> None:
     """The worst layout's goal is walled in: the enclosure check ends the whole-grid search at once; the
     result is blocked, as a full A* search would also find."""
     frame = mitigator_bench.worst_layout()
-    cfg = KernelConfig()
+    cfg = KernelConfig.paper()  # the layout is drawn for 1 m cells
     plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
     assert plan.reroute.blocked and plan.reroute.expansions < 1000
+    # the road-ready 0.5 m grid: four times the cells, the same answer within the expansion budget
+    cfg = KernelConfig()
+    plan = HazardMitigator(cfg).plan(frame, HazardMonitor(cfg).evaluate(frame))
+    assert plan.reroute.blocked and plan.reroute.expansions <= _MAX_EXPANSIONS
 
 
 

@@ -45,12 +45,29 @@ def raises(field: str, **kwargs: Any) -> ConfigError:
 # --- presets ------------------------------------------------------------------------------------------
 
 
-def test_paper_preset_is_the_default_without_composed_safety_and_has_the_paper_values() -> None:
-    cfg = KernelConfig.paper()
-    assert not cfg.composed_safety and KernelConfig().composed_safety
-    assert cfg == KernelConfig(composed_safety=False) and cfg.digest() != KernelConfig().digest()
+#: What the road-ready default changes from the paper (SPEC §7 revision 2): (default, paper).
+ROAD_READY = {"composed_safety": (True, False), "stop_lines": (True, False), "yellow_stop_decel": (4.0, None),
+              "grid_cell": (0.5, 1.0), "road_boundary_inflation": (1.2, None), "obstacle_inflation": (1.3, None),
+              "mitigator_path_colliders": (True, False), "mitigator_clear_side_colliders": (True, False),
+              "astar_right_weight": (2.0, 0.0), "reroute_clearance_cap": (True, False),
+              "recovery_strict": (True, False)}
+
+
+def test_paper_preset_is_the_paper_and_the_default_is_road_ready() -> None:
+    cfg, default = KernelConfig.paper(), KernelConfig()
     for name, value in PAPER_VALUES.items():
         assert getattr(cfg, name) == value, name
+    for name, (road, paper) in ROAD_READY.items():
+        assert getattr(default, name) == road and getattr(cfg, name) == paper, name
+    # nothing else differs: every other field of the default is the paper's
+    assert default.replace(**{k: p for k, (_, p) in ROAD_READY.items()}) == cfg
+    assert cfg.digest() != default.digest()
+
+
+def test_release_preset_has_no_road_ready_option() -> None:
+    rel = KernelConfig.argus_release()
+    for name, (_, paper) in ROAD_READY.items():
+        assert getattr(rel, name) == paper, name
 
 
 def test_release_preset_matches_spec_7() -> None:
@@ -269,7 +286,7 @@ def test_every_field_is_documented() -> None:
 def test_field_ranges_cover_numeric_fields_and_contain_defaults() -> None:
     flags = {"envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
              "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict", "composed_safety",
-             "deadline"}
+             "deadline", "stop_lines"}
     numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps", *flags}
     assert set(FIELD_RANGES) == numeric
     for cfg in (KernelConfig.paper(), KernelConfig.argus_release()):

@@ -118,7 +118,7 @@ def test_pruned_projection_is_bit_identical_to_the_full_search(kind: int) -> Non
         x, y = rng.uniform(lo[0], hi[0], m), rng.uniform(lo[1], hi[1], m)
         if kind == 2:
             x, y = np.round(x), np.round(y)
-        full, pruned = frame._project_all(x, y), frame.project(x, y)
+        full, pruned = frame._project_all(x, y), frame._project_pruned(x, y)
         for a, b in zip(full, pruned, strict=True):
             assert np.array_equal(a, b)
 
@@ -130,5 +130,5 @@ def test_pruned_projection_searches_the_end_blocks_always() -> None:
     out = np.column_stack([np.linspace(1.0, 300.0, 300), np.zeros(300)])
     back = np.column_stack([np.linspace(300.0, 250.0, 60), np.full(60, 100.0)])
     frame = PathFrame(np.vstack([[0.0, 0.0], out, [[300.0, 50.0]], back]))
-    s, lat, _ = frame.project(np.array([0.0]), np.array([100.0]))
+    s, lat, _ = frame._project_pruned(np.array([0.0]), np.array([100.0]))
     assert lat[0] == pytest.approx(0.0, abs=1e-9) and s[0] > frame.total

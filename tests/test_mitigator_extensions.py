@@ -13,7 +13,7 @@ from argus_kernel.monitor import HazardMonitor
 from argus_kernel.rerouting import reroute
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 
-CFG = KernelConfig().replace(mitigator_path_colliders=True, grid_cell=0.5)
+CFG = KernelConfig.paper().replace(mitigator_path_colliders=True, grid_cell=0.5)
 
 
 def _frame(actors: list[Actor], ads_y: float = 0.0, nav: tuple[float, float] = (35.0, 0.0), v: float = 5.0) -> Frame:
@@ -69,7 +69,7 @@ def test_right_weight_sends_the_detour_left_of_an_obstacle_offset_to_the_left() 
     ego = EgoState(0.0, 0.0, 0.0, 5.0)
     scene = Scene((Actor("box", ActorKind.STATIC, 15.0, 0.4, 0.0, 0.0, 2.0, 2.0),), (), (), 13.9)
     nav = NavPoint(35.0, 0.0, 0.0)
-    cfg = KernelConfig().replace(grid_cell=0.5)
+    cfg = KernelConfig.paper().replace(grid_cell=0.5)
     near = lambda rr: rr.waypoints[np.abs(rr.waypoints[:, 0] - 15.0) < 1.0, 1]  # noqa: E731
     sym = reroute(ego, nav, scene, cfg, inflation=1.3)
     right = reroute(ego, nav, scene, cfg.replace(astar_right_weight=2.0), inflation=1.3)
@@ -81,16 +81,16 @@ def test_obstacle_inflation_none_is_the_spec_half_ego_length() -> None:
     ego = EgoState(0.0, 0.0, 0.0, 5.0)
     scene = Scene((Actor("box", ActorKind.STATIC, 15.0, 0.0, 0.0, 0.0, 2.0, 2.0),), (), (), 13.9)
     nav = NavPoint(35.0, 0.0, 0.0)
-    a = reroute(ego, nav, scene, KernelConfig(), inflation=None)
-    b = reroute(ego, nav, scene, KernelConfig(), inflation=2.45)
+    a = reroute(ego, nav, scene, KernelConfig.paper(), inflation=None)
+    b = reroute(ego, nav, scene, KernelConfig.paper(), inflation=2.45)
     assert np.array_equal(a.grid.blocked, b.grid.blocked)
 
 
 def test_ablation_switches_change_the_plan() -> None:
     parked = Actor("parked", ActorKind.STATIC, 14.0, 0.0, 0.0, 0.0, 4.5, 2.0)
     frame = _frame([parked], nav=(40.0, 0.0))
-    res = HazardMonitor(KernelConfig()).evaluate(frame)
-    base = KernelConfig().replace(obstacle_inflation=1.3)
+    res = HazardMonitor(KernelConfig.paper()).evaluate(frame)
+    base = KernelConfig.paper().replace(obstacle_inflation=1.3)
     full = HazardMitigator(base).plan(frame, res)
     no_rr = HazardMitigator(base.replace(mitigator_rerouting=False)).plan(frame, res)
     idm = HazardMitigator(base.replace(mitigator_rerouting=False, mitigator_augmentation=False)).plan(frame, res)
@@ -156,7 +156,7 @@ def test_reroute_clearance_cap_avoids_the_sideways_escape_of_an_ego_inside_the_i
     ego = EgoState(0.0, 1.1, 0.0, 9.0)
     edges = (np.array([[-50.0, 0.0], [90.0, 0.0]]), np.array([[-50.0, 7.0], [90.0, 7.0]]))
     scene = Scene((), (), edges, 10.0)
-    cfg = KernelConfig().replace(grid_cell=0.5)
+    cfg = KernelConfig.paper().replace(grid_cell=0.5)
     capped_cfg = cfg.replace(reroute_clearance_cap=True)
     head = lambda rr: rr.waypoints[rr.waypoints[:, 0] < 1.5]  # noqa: E731
     merge, straight = NavPoint(30.0, 5.25, 0.0), NavPoint(30.0, 1.1, 0.0)

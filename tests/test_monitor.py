@@ -174,16 +174,86 @@ def test_monitor_imports_only_numpy_at_run_time() -> None:
 
 
 def test_yellow_light_is_active_only_with_yellow_stop_decel_and_while_the_ego_can_stop() -> None:
-    """`KernelConfig.yellow_stop_decel` (beyond SPEC §3, off by default): a YELLOW light's region is
-    active while v² / 2b ≤ the distance from the ego's front to the line. The line is at x = 20."""
+    """`KernelConfig.yellow_stop_decel` (SPEC §3 revision 2; on in the default, off in the paper preset): a
+    YELLOW light's region is active while v² / 2b ≤ the distance from the ego's front to the line. The
+    line is at x = 20. On the paper's region rule; the stop-line rule: test_stop_lines_*."""
     yellow = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.YELLOW)
-    opt = KernelConfig().replace(yellow_stop_decel=4.0)
+    assert KernelConfig().yellow_stop_decel == 4.0 and KernelConfig.paper().yellow_stop_decel is None
+    opt = KernelConfig.paper().replace(yellow_stop_decel=4.0)
     far = EgoState(0.0, 0.0, 0.0, 10.0)  # front 17.55 m before the line, needs 12.5 m
     near = EgoState(8.0, 0.0, 0.0, 10.0)  # front 9.55 m before it: too late to stop, keep going
-    assert not HazardMonitor().evaluate(frame(0, far, signals=(yellow,))).flags.signal  # SPEC: RED only
+    assert not HazardMonitor(KernelConfig.paper()).evaluate(frame(0, far, signals=(yellow,))).flags.signal
     r = HazardMonitor(opt).evaluate(frame(0, far, signals=(yellow,)))
     assert r.flags.signal and r.active_signals == (1,)
     r = HazardMonitor(opt).evaluate(frame(0, near, signals=(yellow,)))
     assert not r.flags.signal and r.active_signals == ()
     green = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.GREEN)
     assert not HazardMonitor(opt).evaluate(frame(0, far, signals=(green,))).flags.signal
+
+
+# --- stop lines (SPEC §3 revision 2, `KernelConfig.stop_lines`, the default) -------------------------------
+
+PAPER = KernelConfig.paper()
+
+
+def test_stop_lines_flag_a_stopped_ego_whose_plan_crosses_a_red_line() -> None:
+    """The creeping bug of the paper's rule: an ego stopped 0.55 m before a red line, its ADS planning to
+    drive on. The region rule sees a stopped ego in the region (speed ≤ ε there): no flag, so control goes
+    back to the ADS. The stop-line rule flags the plan, whatever the speed now."""
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)  # line at x = 20
+    ego = EgoState(20.0 - 0.55 - 2.45, 0.0, 0.0, 0.0)
+    go = frame(0, ego, signals=(red,), ads_speed=8.0)
+    assert HazardMonitor().evaluate(go).flags.signal
+    assert not HazardMonitor(PAPER).evaluate(go).flags.signal  # the paper's rule: the creeping bug
+    wait = frame(0, ego, signals=(red,), ads_speed=0.0)
+    assert not HazardMonitor().evaluate(wait).flags.signal  # a plan that stays is not flagged
+    green = frame(0, ego, signals=(_sign(SignalKind.TRAFFIC_LIGHT, SignalState.GREEN),), ads_speed=8.0)
+    assert not HazardMonitor().evaluate(green).flags.signal
+
+
+def test_stop_lines_an_approaching_plan_that_stops_before_the_line_is_not_flagged() -> None:
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)
+    runs = frame(0, EgoState(0.0, 0.0, 0.0, 10.0), signals=(red,))  # 17.55 m to the line, 30 m in 3 s
+    assert HazardMonitor().evaluate(runs).flags.signal
+    stops = frame(0, EgoState(10.0, 0.0, 0.0, 5.0), signals=(red,), ads_speed=0.0)  # brakes to 0 in ~2.5 m
+    assert not HazardMonitor().evaluate(stops).flags.signal
+
+
+def test_stop_lines_a_front_already_past_the_line_does_not_cross_it() -> None:
+    """An ego that entered on a yellow it could not stop for clears the junction: the light turning red
+    with its front past the line does not flag (else it would stop in the junction)."""
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)
+    inside = EgoState(20.0 - 2.45 + 0.3, 0.0, 0.0, 8.0)  # front 0.3 m past the line
+    assert not HazardMonitor().evaluate(frame(0, inside, signals=(red,))).flags.signal
+
+
+def test_stop_lines_only_the_lanes_line_binds() -> None:
+    """The line spans `stop_region_size` across its lane: an ego in the next lane (3.5 m over) crossing
+    the same x is not flagged; one offset by 1 m in its own lane is."""
+    red = _sign(SignalKind.TRAFFIC_LIGHT, SignalState.RED)
+    assert not HazardMonitor().evaluate(frame(0, EgoState(0.0, 3.5, 0.0, 10.0), signals=(red,))).flags.signal
+    assert HazardMonitor().evaluate(frame(0, EgoState(0.0, 1.0, 0.0, 10.0), signals=(red,))).flags.signal
+
+
+def test_stop_lines_a_stop_sign_binds_until_the_ego_has_stopped_in_its_region() -> None:
+    sign = _sign()
+    mon = HazardMonitor()
+    at_line = EgoState(20.0 - 0.55 - 2.45, 0.0, 0.0, 0.0)  # stopped in the region
+    rolling = EgoState(20.0 - 0.55 - 2.45, 0.0, 0.0, 3.0)
+    assert mon.evaluate(frame(0, rolling, signals=(sign,))).flags.signal  # rolling through: flagged
+    assert not mon.evaluate(frame(1, at_line, signals=(sign,), ads_speed=5.0)).flags.signal  # stopped: obeyed
+    assert not mon.evaluate(frame(2, at_line, signals=(sign,), ads_speed=5.0)).flags.signal  # then it may go
+
+
+def test_crosses_stop_line_geometry() -> None:
+    """`crosses_stop_line` on hand-made predictions: a front moving over the line crosses it; one that
+    stays before it, or passes 3.5 m to the side of the line's span, does not."""
+    import numpy as np
+
+    from argus_kernel.monitor import crosses_stop_line
+
+    x = np.linspace(17.0, 21.0, 61)  # the front goes from 0.55 m before the line to 3.45 m past it
+    zeros, ones = np.zeros(61), np.ones(61)
+    assert crosses_stop_line(x, zeros, ones, zeros, 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)
+    assert not crosses_stop_line(x[:5], zeros[:5], ones[:5], zeros[:5], 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)
+    assert not crosses_stop_line(x, zeros + 3.5, ones, zeros, 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)

@@ -9,7 +9,7 @@ from argus_kernel import Actor, ActorKind, Control, EgoState, Frame, KernelConfi
 from argus_kernel.kernel import ArgusKernel
 from argus_kernel.monitor import HazardMonitor, recovery_flags
 
-STRICT = KernelConfig().replace(recovery_strict=True)
+STRICT = KernelConfig.paper().replace(recovery_strict=True)
 
 
 def _frame(t: int, *, v: float = 2.0, ads_speed: float = 0.0, obstacle_x: float = 20.0, obstacle_y: float = 0.0,
@@ -75,8 +75,8 @@ def _hold(cfg: KernelConfig) -> list[Control]:
 
 
 def test_recovery_strict_holds_the_takeover_while_the_ads_path_is_blocked_and_the_paper_returns() -> None:
-    paper, strict = _hold(KernelConfig()), _hold(STRICT)
-    r, l = KernelConfig().R, KernelConfig().l
+    paper, strict = _hold(KernelConfig.paper()), _hold(STRICT)
+    r, l = KernelConfig.paper().R, KernelConfig.paper().l
     assert paper[l - 1] is Control.MITIGATOR and strict[l - 1] is Control.MITIGATOR
     assert paper.index(Control.ADS, l) == l + r - 1  # R hazard-free frames after the takeover step (G3)
     assert all(c is Control.MITIGATOR for c in strict[l - 1:])

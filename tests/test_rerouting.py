@@ -39,6 +39,10 @@ R = 0.5 * EGO.length
 # A straight two-lane road: lanes centred at y = 0 (ego) and y = 3.5, kerbs 2.5 m beyond the lane edges.
 KERBS = (np.array([[-60.0, -4.25], [60.0, -4.25]]), np.array([[-60.0, 7.75], [60.0, 7.75]]))
 
+#: Algorithm 1 as SPEC §4 states it (1 m cells, half-ego-length inflation): the paper preset; the
+#: road-ready options are tested in tests/test_mitigator_extensions.py
+PAPER = KernelConfig.paper()
+
 
 def static(i: int, x: float, y: float, heading: float, length: float, width: float) -> Actor:
     return Actor(i, ActorKind.STATIC, x, y, heading, 0.0, length, width)
@@ -79,7 +83,7 @@ def test_construction_zone_needs_a_lane_change_and_returns() -> None:
     parked = (20.0, 0.0, 0.0, 4.9, 2.1)
     scene = Scene([static(1, *parked)], (), KERBS)
     nav = NavPoint(35.0, 0.0, 0.0)
-    r = reroute(EGO, nav, scene)
+    r = reroute(EGO, nav, scene, PAPER)
     assert not r.blocked and r.blockage is None and r.detours == 1
     wp = r.waypoints
     assert tuple(wp[0]) == (0.0, 0.0) and tuple(wp[-1]) == (35.0, 0.0)
@@ -115,7 +119,7 @@ def test_obstacle_on_a_curve() -> None:
     tn = 0.85
     nav = NavPoint(rc * math.sin(tn), rc - rc * math.cos(tn), tn)
     scene = Scene([static(7, *barrier)], (), kerbs)
-    r = reroute(EGO, nav, scene)
+    r = reroute(EGO, nav, scene, PAPER)
     assert not r.blocked and r.detours == 1
     assert tuple(r.waypoints[-1]) == (nav.x, nav.y)
     assert_on_traversable(r, EGO)
@@ -130,7 +134,7 @@ def test_obstacle_on_a_curve() -> None:
 def test_dead_end_is_blocked_and_stops_before_the_blockage() -> None:
     wall = (20.0, 1.75, math.pi / 2, 16.0, 1.0)  # across the whole road, kerb to kerb and beyond
     scene = Scene([static(3, *wall)], (), KERBS)
-    r = reroute(EGO, NavPoint(35.0, 0.0, 0.0), scene)
+    r = reroute(EGO, NavPoint(35.0, 0.0, 0.0), scene, PAPER)
     assert r.blocked and r.blockage is not None and r.detours == 0
     face = wall[0] - 0.5 * wall[4]  # x = 19.5
     assert (r.waypoints[:, 0] < face - R).all()
@@ -148,7 +152,7 @@ def test_dead_end_is_blocked_and_stops_before_the_blockage() -> None:
 
 def test_dead_end_blocked_by_a_second_obstacle_after_a_detour() -> None:
     scene = Scene([static(1, 12.0, 0.0, 0.0, 4.9, 2.1), static(2, 30.0, 1.75, math.pi / 2, 16.0, 1.0)], (), KERBS)
-    r = reroute(EGO, NavPoint(38.0, 0.0, 0.0), scene)
+    r = reroute(EGO, NavPoint(38.0, 0.0, 0.0), scene, PAPER)
     assert r.blocked and r.detours == 1
     assert (r.waypoints[:, 0] < 29.5 - R).all()
     j = int(np.flatnonzero((r.reference == r.blockage).all(axis=1))[0])
@@ -157,14 +161,14 @@ def test_dead_end_blocked_by_a_second_obstacle_after_a_detour() -> None:
 
 
 def test_free_road_keeps_the_reference() -> None:
-    r = reroute(EGO, NavPoint(30.0, 3.5, 0.0), Scene((), (), KERBS))
+    r = reroute(EGO, NavPoint(30.0, 3.5, 0.0), Scene((), (), KERBS), PAPER)
     assert not r.blocked and r.detours == 0 and r.expansions == 0
     assert np.array_equal(r.waypoints, r.reference)  # a traversable reference is kept as it is
 
 
 def test_ego_on_an_inflated_cell_can_leave_it() -> None:
     ego = EgoState(0.0, -2.5, 0.0, 3.0)  # 1.75 m from the kerb, less than r = 2.45 m
-    r = reroute(ego, NavPoint(30.0, 0.0, 0.0), Scene((), (), KERBS))
+    r = reroute(ego, NavPoint(30.0, 0.0, 0.0), Scene((), (), KERBS), PAPER)
     ex, ey = ego_cell(r, ego)
     assert r.grid.blocked[ey, ex]
     assert not r.blocked and r.detours >= 1
@@ -174,7 +178,7 @@ def test_ego_on_an_inflated_cell_can_leave_it() -> None:
 
 def test_nav_point_beyond_the_perception_range() -> None:
     nav = NavPoint(60.0, 0.0, 0.0)  # the grid ends at x = 40
-    r = reroute(EGO, nav, Scene([static(1, 20.0, 0.0, 0.0, 4.9, 2.1)], (), KERBS))
+    r = reroute(EGO, nav, Scene([static(1, 20.0, 0.0, 0.0, 4.9, 2.1)], (), KERBS), PAPER)
     assert not r.blocked and tuple(r.waypoints[-1]) == (60.0, 0.0)
     _, _, inside = r.grid.index(r.waypoints)
     assert not inside.all()
@@ -184,9 +188,9 @@ def test_nav_point_beyond_the_perception_range() -> None:
 def test_reroute_is_stateless_and_deterministic() -> None:
     scene = Scene([static(1, 20.0, 0.0, 0.1, 4.9, 2.1), static(2, 8.0, 5.0, 0.0, 2.0, 2.0)], (), KERBS)
     nav = NavPoint(35.0, 0.0, 0.0)
-    first = reroute(EGO, nav, scene)
-    reroute(EGO, NavPoint(30.0, 3.5, 0.0), Scene((), (), KERBS))  # another frame in between
-    again = reroute(EGO, nav, scene)
+    first = reroute(EGO, nav, scene, PAPER)
+    reroute(EGO, NavPoint(30.0, 3.5, 0.0), Scene((), (), KERBS), PAPER)  # another frame in between
+    again = reroute(EGO, nav, scene, PAPER)
     assert np.array_equal(first.waypoints, again.waypoints)
     assert np.array_equal(first.grid.blocked, again.grid.blocked)
     assert (first.blocked, first.blockage, first.detours, first.expansions) == \
@@ -199,7 +203,7 @@ def test_only_static_actors_are_obstacles() -> None:
                    static(3, 5.0, 30.0, 0.2, 2.0, 1.0)])
     boxes = static_obstacles(scene)
     assert boxes.shape == (1, 5) and tuple(boxes[0]) == (5.0, 30.0, 0.2, 2.0, 1.0)
-    r = reroute(EGO, NavPoint(35.0, 0.0, 0.0), scene)
+    r = reroute(EGO, NavPoint(35.0, 0.0, 0.0), scene, PAPER)
     assert r.detours == 0 and not r.blocked  # the stopped vehicle is a leader, not rerouted around
 
 
@@ -223,7 +227,7 @@ def test_invalid_inputs_raise() -> None:
 
 
 def test_degenerate_nav_point_at_the_ego() -> None:
-    r = reroute(EGO, NavPoint(0.0, 0.0, 1.0), Scene())
+    r = reroute(EGO, NavPoint(0.0, 0.0, 1.0), Scene(), PAPER)
     assert r.waypoints.shape == (1, 2) and not r.blocked
 
 

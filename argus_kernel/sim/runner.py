@@ -43,12 +43,9 @@ from argus_kernel.sim.world import World
 
 __all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "brake_avoidable", "drive_on_avoidable", "run"]
 
-#: The kernel configuration of the evaluation: the paper's defaults except the occupancy grid, which the
-#: SPEC's half-ego-length inflation and 1 m cells close on 3.5 m lanes (docs/evaluation.md "Configuration").
-EVAL_CONFIG = KernelConfig().replace(grid_cell=0.5, road_boundary_inflation=1.2, obstacle_inflation=1.3,
-                                    mitigator_path_colliders=True, astar_right_weight=2.0,
-                                    mitigator_clear_side_colliders=True, reroute_clearance_cap=True,
-                                    recovery_strict=True, yellow_stop_decel=4.0)
+#: The kernel configuration of the evaluation: the road-ready default, nothing added (docs/evaluation.md
+#: "Configuration"; the options it once added are `KernelConfig()`'s since revision 2).
+EVAL_CONFIG = KernelConfig()
 
 NAV_AHEAD = 30.0  # m along the route: the next route target given to the ADS and the kernel
 RULE_SECONDS = 3.0  # the paper's 3-second rule

@@ -12,6 +12,8 @@ Ground-truth rules (docs/evaluation.md):
 * Stop sign: the ego's front crosses the line without having been below 0.1 m/s with its front within
   ``STOP_ZONE`` metres before it.
 * Stall: the ego below 0.1 m/s for ``stall_seconds`` in a row; the route ends (CARLA's "agent blocked").
+  Waiting at a light that is not green (the ego's front within ``WAIT_ZONE`` metres before its line, in
+  its lane: at the line or in the queue behind it) is not stalling: the count starts again on green.
 * Route completion: the ego's arc length along the route polyline (monotone, only while within 4 m of it).
 """
 
@@ -34,6 +36,7 @@ __all__ = ["STOP_SPEED", "STOP_ZONE", "Signal", "SimActor", "Trigger", "Violatio
 FloatArray = npt.NDArray[np.float64]
 STOP_SPEED = 0.1  # m/s, CARLA's stop-sign speed threshold and the kernel's ε
 STOP_ZONE = 8.0  # m before a stop line in which a stop counts
+WAIT_ZONE = 60.0  # m before a light's line in which standing still is waiting, not stalling (a queue included)
 
 
 @dataclass(frozen=True)
@@ -365,6 +368,7 @@ class World:
         # signals
         fx0, fy0 = self.front(ex, ey)
         fx1, fy1 = self.front(ego.x, ego.y)
+        waiting = False  # before a light that is not green: a wait, not a stall
         for sig in self.signals:
             c, sn = math.cos(sig.heading), math.sin(sig.heading)
             a0 = (fx0 - sig.x) * c + (fy0 - sig.y) * sn
@@ -372,6 +376,8 @@ class World:
             lat = abs(-(fx1 - sig.x) * sn + (fy1 - sig.y) * c)
             if lat > 0.5 * self.road.lane_width + 0.5:
                 continue
+            if sig.kind == "TRAFFIC_LIGHT" and sig.state(t) != "GREEN" and -WAIT_ZONE <= a1 <= 0.5:
+                waiting = True
             if -STOP_ZONE <= a1 <= 0.5 and ego.speed < STOP_SPEED:
                 self.stopped_at[sig.id] = True
             if a0 < 0.0 <= a1:
@@ -381,7 +387,7 @@ class World:
                     self.violations.append(Violation("stop_sign", f, t, sig.id,
                                                      f"crossed at {ego.speed:.2f} m/s without stopping"))
         # stall
-        self.stopped_for = self.stopped_for + self.dt if ego.speed < STOP_SPEED else 0.0
+        self.stopped_for = self.stopped_for + self.dt if ego.speed < STOP_SPEED and not waiting else 0.0
         if self.done is None and self.stopped_for >= self.stall_seconds - 1e-9:
             self.violations.append(Violation("stall", f, t, None, f"stationary for {self.stall_seconds:g} s"))
             self.done = "stall"
