@@ -150,6 +150,76 @@ def prove_eventual_flag(source: str | None = None, horizon: int = 60, keep_smt2:
 STRICT_RULE_MUTANT = method_source(collision_rule).replace("if c <= prev:", "if c < prev:")
 
 
+def _front_crosses(ex: Any, ey: Any, eth: Any, half_length: float, half_width: float, line: tuple[float, ...],
+                   size: float) -> bool:
+    """An oracle for `crosses_stop_line`, written apart from it: walk the predicted poses and look for the
+    first step whose front-centre segment goes from not past the line to past it (by the sign of the
+    cross product with the line's direction), then check the lateral reach at that pose."""
+    lx, ly, lh = line
+    ux, uy = math.cos(lh), math.sin(lh)
+    fronts = [(float(x) + half_length * math.cos(float(h)), float(y) + half_length * math.sin(float(h)))
+              for x, y, h in zip(ex, ey, eth, strict=True)]
+    side = [(fx - lx) * ux + (fy - ly) * uy > 0.0 for fx, fy in fronts]
+    if side[0]:
+        return False  # already past the line at t
+    for i in range(1, len(fronts)):
+        if side[i]:
+            fx, fy = fronts[i]
+            return abs(-(fx - lx) * uy + (fy - ly) * ux) <= 0.5 * size + half_width
+    return False
+
+
+def _sample_stop_lines(n_examples: int) -> dict[str, Any]:
+    """F-b.stopline on a derandomised sample: ego poses and speeds before (and a little past) a traffic line
+    in every state, plans from 0 to 14 m/s; the shipped monitor's flag against `_front_crosses` on its own
+    predicted poses, and the paper rule's flag on the stopped egos whose plan crosses a red line."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from argus_kernel.monitor import HazardMonitor
+    from argus_kernel.scene import EgoState, Frame, NavPoint, Scene, SignalKind, SignalState, StopSignal, Trajectory
+
+    cfg, paper = KernelConfig(), KernelConfig.paper()
+    stats = {"examples": 0, "flagged": 0, "crossing_red_stopped": 0, "paper_misses": 0, "mismatches": 0}
+    failures: list[dict[str, Any]] = []
+    paper_cex: list[dict[str, Any]] = []
+
+    @settings(max_examples=n_examples, derandomize=True, deadline=None, database=None,
+              suppress_health_check=list(HealthCheck))
+    @given(gap=st.floats(-1.0, 40.0), lateral=st.floats(-4.0, 4.0), heading=st.floats(-0.3, 0.3),
+           v=st.sampled_from([0.0, 0.0, 0.05, 2.0, 8.0, 13.0]), plan_v=st.floats(0.0, 14.0),
+           state=st.sampled_from(list(SignalState)))
+    def check(gap: float, lateral: float, heading: float, v: float, plan_v: float, state: SignalState) -> None:
+        L, W = 4.9, 2.1
+        ego = EgoState(20.0 - gap - 0.5 * L, lateral, heading, v, L, W)
+        c, s_ = math.cos(heading), math.sin(heading)
+        plan = Trajectory([(ego.x + 2.0 * k * c, ego.y + 2.0 * k * s_) for k in range(1, 26)], plan_v)
+        light = StopSignal("tl", SignalKind.TRAFFIC_LIGHT, 20.0, 0.0, 0.0, state)
+        frame = Frame(0, ego, plan, Scene((), (light,)), NavPoint(ego.x + 30.0 * c, ego.y + 30.0 * s_, heading))
+        r = HazardMonitor(cfg).evaluate(frame)
+        binding = "tl" in r.active_signals
+        oracle = binding and _front_crosses(r.ego.x, r.ego.y, r.ego.heading, 0.5 * L, 0.5 * W, (20.0, 0.0, 0.0),
+                                            cfg.stop_region_size)
+        stats["examples"] += 1
+        stats["flagged"] += int(r.flags.signal)
+        if r.flags.signal != oracle:
+            stats["mismatches"] += 1
+            if len(failures) < 3:
+                failures.append({"gap": gap, "lateral": lateral, "heading": heading, "v": v, "plan_v": plan_v,
+                                 "state": state.name, "flag": r.flags.signal, "oracle": oracle})
+        if oracle and state is SignalState.RED and v < cfg.epsilon:
+            stats["crossing_red_stopped"] += 1
+            if not HazardMonitor(paper).evaluate(frame).flags.signal:
+                stats["paper_misses"] += 1
+                if len(paper_cex) < 1:
+                    paper_cex.append({"rule": "paper (stop_lines=False)", "ego_front_gap_m": gap,
+                                      "ego_speed": v, "plan_speed": plan_v, "light": "RED",
+                                      "flag": False, "plan_crosses_line": True})
+
+    check()
+    return {"stats": stats, "failures": failures, "paper_counterexample": paper_cex}
+
+
 def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
                        n_examples: int = 300) -> list[ClaimResult]:
     out: list[ClaimResult] = []
@@ -203,6 +273,51 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
                  f"wrong variant (vehicle (a, δ) never estimated): {wrong['prediction_failures']} prediction "
                  f"failures on {wrong['examples']} scenes — " + ("rejected" if caught else "NOT rejected")],
         artifacts=["properties/monitor_props.py"],
+    ))
+
+    if progress:
+        progress(f"F-b.stopline: {n_examples} stop-line scenes (derandomised)")
+    t0 = time.perf_counter()
+    sl = _sample_stop_lines(n_examples)
+    st_sl = sl["stats"]
+    from unittest import mock
+
+    import argus_kernel.monitor as monitor_module
+
+    def _narrow(x: Any, y: Any, c: Any, s_: Any, hl: float, hw: float, *line: Any) -> bool:
+        return real_crosses(x, y, c, s_, hl, 0.0, *line)  # a wrong variant: forgets the ego's half width
+
+    real_crosses = monitor_module.crosses_stop_line
+    with mock.patch.object(monitor_module, "crosses_stop_line", _narrow):
+        wrong_sl = _sample_stop_lines(min(n_examples, 150))["stats"]
+    caught_sl = wrong_sl["mismatches"] > 0
+    good = (st_sl["mismatches"] == 0 and st_sl["flagged"] > 0 and st_sl["crossing_red_stopped"] > 0
+            and caught_sl)
+    out.append(ClaimResult(
+        id="F-b.stopline", statement="With stop lines (the default preset), the signal flag is set at frame t "
+        "exactly when the predicted ego front crosses a binding line (RED; YELLOW while the ego can still stop "
+        "before it; a stop sign not yet obeyed) within the horizon, whatever the ego's speed now. With G3 "
+        "(return only after R flag-free steps) control never goes back to an ADS whose plan crosses a binding "
+        "line.",
+        status="EVIDENCED" if good else "REFUTED", expected="EVIDENCED", seconds=time.perf_counter() - t0,
+        bound=f"{st_sl['examples']} derandomised scenes (one traffic light, every state, the ego up to 40 m "
+        "before and 1 m past the line, ±4 m across, ±0.3 rad, 0–13 m/s, plans 0–14 m/s)",
+        assumptions=["Exact prediction of the ego along its plan (the monitor's own, SPEC §3); the line's "
+                     "position and the light's state are as perceived.",
+                     "Tested, not proved: the flag against an oracle written apart from `crosses_stop_line`, "
+                     "on the shipped monitor's predicted poses.",
+                     "Not covered: stop signs (the same predicate; their binding is the obeyed-region rule), "
+                     "curved approaches beyond ±0.3 rad."],
+        method="hypothesis sample through the shipped HazardMonitor (proofs.monitor_claims._sample_stop_lines)",
+        counterexamples=sl["failures"] + sl["paper_counterexample"],
+        details=[f"examples {st_sl['examples']}, flagged {st_sl['flagged']}, mismatches {st_sl['mismatches']}",
+                 f"the paper's rule (stop_lines=False) misses {st_sl['paper_misses']} of the "
+                 f"{st_sl['crossing_red_stopped']} scenes where a stopped ego's plan crosses a red line "
+                 "(the creeping over a long red, kept as a counterexample for the paper's rule)",
+                 f"wrong variant (the line's reach forgets the ego's half width): {wrong_sl['mismatches']} "
+                 f"mismatches on "
+                 f"{wrong_sl['examples']} scenes — " + ("rejected" if caught_sl else "NOT rejected")],
+        artifacts=["argus_kernel/monitor.py", "proofs/monitor_claims.py"],
     ))
 
     if progress:

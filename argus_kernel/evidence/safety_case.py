@@ -94,6 +94,9 @@ ROOT = Node("G-top", "Goal", "While ADS + Argus drive, the state stays in Φ_saf
                      _sol("Sn-b3", "z3 proof that every predicted hit is flagged eventually.", "F-b.eventual"),
                      _sol("Sn-b4", "IPOPT worst-case search: enlargement covers KBM controls in the bound.",
                           "F-b.enlargement"),
+                     _sol("Sn-b5", "Stop lines: the signal flag is set exactly when the plan crosses a binding "
+                          "line (sample against an oracle; the paper's rule misses stopped egos).",
+                          "F-b.stopline"),
                  )),
         )),
         Node("G-c", "Goal", "(c) While the mitigator drives, Φ_safe is forward-invariant: no rear-end with any "
