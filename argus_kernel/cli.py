@@ -59,7 +59,7 @@ def _positive_int(text: str) -> int:
 
 def _verify(args: argparse.Namespace) -> int:
     try:
-        from proofs.registry import claim_selects, providers_for, run_all
+        from argus_kernel.proofs.registry import claim_selects, providers_for, run_all
     except ImportError as err:  # a lean install without the verification extra
         raise _missing_extra(err, "verify") from None
 
@@ -107,7 +107,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     names = list(BENCHMARKS) if args.component == "all" else [args.component]
     for name in names:
-        module = importlib.import_module(f"benchmarks.{name}")
+        module = importlib.import_module(f"argus_kernel.benchmarks.{name}")
         if args.profile:
             import cProfile
             import io

@@ -1,4 +1,4 @@
-"""Shipped benchmarks (`argus-kernel bench …`, or `python -m benchmarks.<name>`).
+"""Shipped benchmarks (`argus-kernel bench …`, or `python -m argus_kernel.benchmarks.<name>`).
 
 Each module has `run() -> dict` and `report(dict) -> str`; `main` is the shared command-line entry.
 """

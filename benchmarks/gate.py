@@ -1,6 +1,6 @@
 """Benchmark of `TakeoverGate.step` (issue 2): per-step time beside the paper's 3e-3 ms (RQ2).
 
-Run: `argus-kernel bench gate` or `python -m benchmarks.gate`. Flag streams are drawn from a seeded
+Run: `argus-kernel bench gate` or `python -m argus_kernel.benchmarks.gate`. Flag streams are drawn from a seeded
 `random.Random` (no global state); the timing is `time.perf_counter_ns` over batches of steps, reported as
 the median and the worst batch mean, per step.
 """
@@ -63,6 +63,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

@@ -1,7 +1,7 @@
 """The worst case of hostile inputs (issue 13: worst hostile step ≤ 50 ms; memory flat over 50,000 frames
 with a new stop-sign id every frame).
 
-Run: `argus-kernel bench hostile` or `python -m benchmarks.hostile`. Each hostile frame (the inputs that
+Run: `argus-kernel bench hostile` or `python -m argus_kernel.benchmarks.hostile`. Each hostile frame (the inputs that
 used to blind, stall or crash the kernel: an actor at 1e5 m/s, an ego length of 1e300, a speed of 1e308, a
 nav point 1,000 km away, 10^6 waypoints, a huge speed limit under `recovery_strict`, hostile objects, and an
 in-range frame with every count at its declared limit at once) is
@@ -132,6 +132,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

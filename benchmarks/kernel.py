@@ -3,7 +3,7 @@ assumption monitors, gate, mitigator) and whole-step times with the ADS in contr
 and with the mitigator in control, for 16 and 64 actors: median, p99 and worst case, against the 50 ms frame.
 The cost of the composed-safety switch alone: `argus-kernel bench switch` (`benchmarks/switch.py`).
 
-Run: `argus-kernel bench kernel` or `python -m benchmarks.kernel`. The per-component times come from the
+Run: `argus-kernel bench kernel` or `python -m argus_kernel.benchmarks.kernel`. The per-component times come from the
 audit record's `timings` (monitor, gate, mitigator, whole step).
 
 Method (a measurement on a shared machine, stated with its conditions): the same frame sequence is run
@@ -105,6 +105,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

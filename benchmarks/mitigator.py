@@ -4,7 +4,7 @@ could construct (a field of obstacles that makes A* expand most of the grid) and
 wall with no gap: A* stops at its expansion budget), beside the paper's 12.2 ms. Times are medians and maxima
 of repeated plans of the same frame.
 
-Run: `argus-kernel bench mitigator` or `python -m benchmarks.mitigator`.
+Run: `argus-kernel bench mitigator` or `python -m argus_kernel.benchmarks.mitigator`.
 """
 
 from __future__ import annotations
@@ -92,6 +92,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

@@ -2,7 +2,7 @@
 reference that intersects shapely polygons pair by pair and frame by frame (same predictions), and the
 paper's 3.85 ms (RQ2, hazard monitor per frame).
 
-Run: `argus-kernel bench monitor` or `python -m benchmarks.monitor`. Scenes come from a seeded
+Run: `argus-kernel bench monitor` or `python -m argus_kernel.benchmarks.monitor`. Scenes come from a seeded
 `np.random.default_rng`; times are medians over repeated frames (time.perf_counter_ns).
 """
 
@@ -113,6 +113,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

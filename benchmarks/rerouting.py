@@ -2,7 +2,7 @@
 frame — Bézier reference, occupancy grid, walk + A*, smoothing — beside the paper's 12.2 ms for the hazard
 mitigator (RQ2; that figure also covers the leading-actor augmentation and the IDM).
 
-Run: `python -m benchmarks.rerouting` (``--json`` for the raw result). Layouts (ego at 8 m/s, 4.9 × 2.1 m,
+Run: `python -m argus_kernel.benchmarks.rerouting` (``--json`` for the raw result). Layouts (ego at 8 m/s, 4.9 × 2.1 m,
 default `KernelConfig`: 1 m cells, 80 × 80 grid):
 
 * "typical": straight two-lane road (3.5 m lanes, kerbs 2.5 m beyond the lane edges as two-point

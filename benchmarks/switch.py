@@ -2,7 +2,8 @@
 `KernelConfig()` (the switch and the assumption monitors on) against the same configuration with
 ``composed_safety=False``, on the frames of `benchmarks.kernel`, in one run.
 
-Run: `argus-kernel bench switch` or `python -m benchmarks.switch`. Method (a measurement on a shared machine):
+Run: `argus-kernel bench switch` or `python -m argus_kernel.benchmarks.switch`. Method (a measurement on a
+shared machine):
 the two configurations alternate, `rounds` times; each run is `benchmarks.kernel.run` (each frame the least of
 its repetitions, the median over the frames of a mode); per configuration and mode the least median over the
 rounds is kept, and the report gives their difference and ratio. The mitigator rows compare frames in which
@@ -14,8 +15,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from argus_kernel.benchmarks.kernel import run as kernel_run
+
 from argus_kernel.config import KernelConfig
-from benchmarks.kernel import run as kernel_run
 
 
 def run(frames: int = 200, actors: int = 16, repeat: int = 3, rounds: int = 4) -> dict[str, Any]:
@@ -56,6 +58,6 @@ def report(result: dict[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    from benchmarks import main
+    from argus_kernel.benchmarks import main
 
     raise SystemExit(main(run, report))

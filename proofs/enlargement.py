@@ -46,12 +46,12 @@ from typing import Any, Literal
 
 import casadi as ca
 import numpy as np
+from argus_kernel.proofs.casadi_ops import CASADI
+from argus_kernel.proofs.claims import ClaimResult, Status
 
 from argus_kernel.config import KernelConfig
 from argus_kernel.dynamics import MATH, Ops, kbm_step
 from argus_kernel.prediction import enlargement
-from proofs.casadi_ops import CASADI
-from proofs.claims import ClaimResult, Status
 
 __all__ = [
     "A_MAX",

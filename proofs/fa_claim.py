@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from proofs.claims import ClaimResult, Status
+from argus_kernel.proofs.claims import ClaimResult, Status
 
 __all__ = ["run_fa_claim"]
 

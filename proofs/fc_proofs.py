@@ -38,14 +38,14 @@ from fractions import Fraction
 from typing import Any
 
 import z3
+from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.translate import TranslationError, method_source, translate
 
 from argus_kernel import envelope as envelope_module
 from argus_kernel.config import IDM_GAP_KINDS, KernelConfig
 from argus_kernel.dynamics import MATH, Ops, step_distance
 from argus_kernel.envelope import EnvelopeParams, actuator_acceleration, restart_gap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
-from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
-from proofs.translate import TranslationError, method_source, translate
 
 __all__ = [
     "ENVELOPE",
@@ -815,8 +815,7 @@ def replay_floats(v: float, gap: float, v_lead: float, u0: float, leader_acc: li
 
 def _casadi_search(v0: float, with_envelope: bool, prm: EnvelopeParams, horizon: int, beta: float) -> Any:
     import casadi as ca
-
-    from proofs.casadi_ops import CASADI
+    from argus_kernel.proofs.casadi_ops import CASADI
 
     al = ca.SX.sym("a_lead", horizon)
     st = ca.SX.sym("s0", 4)

@@ -6,14 +6,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from proofs.claims import ClaimResult, Status
+from argus_kernel.proofs.claims import ClaimResult, Status
 
 __all__ = ["run_fd_claim"]
 
 
 def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
                  previous: list[ClaimResult] | None = None) -> list[ClaimResult]:
-    from benchmarks.kernel import FRAME_MS, run
+    from argus_kernel.benchmarks.kernel import FRAME_MS, run
 
     if progress:
         progress("F-d: measuring ArgusKernel.step (16 and 64 actors, ADS and mitigator in control)")

@@ -46,16 +46,16 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import z3
+from argus_kernel.proofs import fc_proofs as fc
+from argus_kernel.proofs import gate_proofs as gp
+from argus_kernel.proofs.claims import ClaimResult, SmtQuery, smt2_of
+from argus_kernel.proofs.translate import TranslationError, merge_state, method_source, translate
 
 from argus_kernel import dispatch as dispatch_module
 from argus_kernel.config import KernelConfig
 from argus_kernel.dispatch import switching_condition
 from argus_kernel.gate import TakeoverGate
 from argus_kernel.kernel import ArgusKernel
-from proofs import fc_proofs as fc
-from proofs import gate_proofs as gp
-from proofs.claims import ClaimResult, SmtQuery, smt2_of
-from proofs.translate import TranslationError, merge_state, method_source, translate
 
 __all__ = ["PRESETS", "VARIANTS", "G0Code", "G0Variant", "preset_domain", "prove_g0", "run_g0_claims", "shipped",
            "state_only_counterexample"]

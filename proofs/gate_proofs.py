@@ -29,13 +29,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import z3
+from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.translate import method_source, translate
+from argus_kernel.properties.gate_reference import ReferenceGate, trace_violations
 
 from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import STATE_SLOTS, TakeoverGate
-from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
-from proofs.translate import method_source, translate
-from properties.gate_reference import ReferenceGate, trace_violations
 
 __all__ = [
     "CLAIMS",

@@ -21,13 +21,13 @@ from collections.abc import Callable
 from typing import Any
 
 import z3
+from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.translate import method_source, translate
 
 from argus_kernel.config import KernelConfig
 from argus_kernel.monitor import collision_rule
 from argus_kernel.prediction import enlargement
 from argus_kernel.scene import ActorKind
-from proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
-from proofs.translate import method_source, translate
 
 __all__ = ["COUNTEREXAMPLE_SCENE", "prove_eventual_flag", "run_monitor_claims"]
 
@@ -56,7 +56,7 @@ _ASSUMPTIONS_EXACT = [
 
 
 def _replay_counterexample() -> dict[str, Any]:
-    from properties.monitor_props import ExactActor, ExactScene, run_exact_scene
+    from argus_kernel.properties.monitor_props import ExactActor, ExactScene, run_exact_scene
 
     sc = COUNTEREXAMPLE_SCENE
     scene = ExactScene(sc["ego_speed"], sc["ego_heading"],
@@ -75,9 +75,8 @@ def _replay_counterexample() -> dict[str, Any]:
 
 
 def _sample_prediction(n_examples: int) -> dict[str, Any]:
+    from argus_kernel.properties.monitor_props import exact_scenes, run_exact_scene
     from hypothesis import HealthCheck, given, settings
-
-    from properties.monitor_props import exact_scenes, run_exact_scene
 
     stats = {"examples": 0, "with_contacts": 0, "contacts": 0, "prediction_failures": 0,
              "eventual_failures": 0, "first_frame_failures": 0}

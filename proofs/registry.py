@@ -5,9 +5,9 @@ from __future__ import annotations
 import inspect
 from collections.abc import Callable
 
-from proofs.claims import ClaimResult
-from proofs.gate_proofs import run_gate_claims
-from proofs.monitor_claims import run_monitor_claims
+from argus_kernel.proofs.claims import ClaimResult
+from argus_kernel.proofs.gate_proofs import run_gate_claims
+from argus_kernel.proofs.monitor_claims import run_monitor_claims
 
 __all__ = ["Provider", "claim_selects", "providers", "providers_for", "run_all"]
 
@@ -16,11 +16,11 @@ Provider = Callable[..., list[ClaimResult]]
 
 def providers() -> list[tuple[str, Provider]]:
     """(name, function) for each group of claims; each function takes keep_smt2= and progress=."""
-    from proofs.enlargement import run_enlargement_claim
-    from proofs.fa_claim import run_fa_claim
-    from proofs.fc_proofs import run_fc_claims
-    from proofs.fd_claim import run_fd_claim
-    from proofs.g0_proofs import run_g0_claims
+    from argus_kernel.proofs.enlargement import run_enlargement_claim
+    from argus_kernel.proofs.fa_claim import run_fa_claim
+    from argus_kernel.proofs.fc_proofs import run_fc_claims
+    from argus_kernel.proofs.fd_claim import run_fd_claim
+    from argus_kernel.proofs.g0_proofs import run_g0_claims
 
     return [
         ("takeover gate G1–G9", run_gate_claims),

@@ -1,6 +1,6 @@
 """G0 (composed safety) on runs: the kernel behind an adversarial ADS in a one-lane, longitudinal loop.
 
-    from properties.composed_props import LaneLoop, adversarial_runs
+    from argus_kernel.properties.composed_props import LaneLoop, adversarial_runs
 
 The loop is the plant the G0 proof assumes, built only from the kernel's own model functions: the speed
 command dispatched at frame t acts during frame t + 1 as ``envelope.actuator_acceleration`` (one frame of

@@ -2,7 +2,7 @@
 
 Use it in your own suite (it is what `tests/test_gate_properties.py` runs):
 
-    from properties.gate_machine import GateMachine
+    from argus_kernel.properties.gate_machine import GateMachine
     TestTakeoverGate = GateMachine.TestCase
 
 Each run draws admissible (M, N, R, l), then interleaves steps with arbitrary flags and
@@ -12,13 +12,13 @@ those of `properties.gate_reference.ReferenceGate`, and the trace so far violate
 
 from __future__ import annotations
 
+from argus_kernel.properties.gate_reference import ReferenceGate, trace_violations
+from argus_kernel.properties.strategies import gate_params, hazard_flags
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import TakeoverGate
-from properties.gate_reference import ReferenceGate, trace_violations
-from properties.strategies import gate_params, hazard_flags
 
 __all__ = ["GateMachine"]
 

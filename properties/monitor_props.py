@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from argus_kernel.properties.profiles import scaled_settings
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -36,7 +37,6 @@ from argus_kernel.dynamics import MATH, kbm_step
 from argus_kernel.geometry import obb_overlap
 from argus_kernel.monitor import HazardMonitor
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
-from properties.profiles import scaled_settings
 
 __all__ = ["ExactActor", "ExactOutcome", "ExactScene", "exact_scenes", "run_exact_scene"]
 

@@ -1,6 +1,6 @@
 """Hypothesis strategies for the takeover gate, importable by users' own suites.
 
-    from properties.strategies import gate_params, hazard_flags, flag_streams
+    from argus_kernel.properties.strategies import gate_params, hazard_flags, flag_streams
 
 All strategies are deterministic under hypothesis seeds (no global random state).
 """

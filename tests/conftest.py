@@ -8,9 +8,9 @@ importing ``properties`` never changes the active profile of a user's suite."""
 from __future__ import annotations
 
 import pytest
+from argus_kernel.properties.profiles import load_profile
 
 from argus_kernel.evidence.requirements import ids_in_name
-from properties.profiles import load_profile
 
 load_profile()
 

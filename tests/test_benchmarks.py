@@ -4,14 +4,14 @@ and bound the work of rerouting; no test here depends on how fast the machine is
 from __future__ import annotations
 
 import pytest
+from argus_kernel.benchmarks import kernel as kernel_bench
+from argus_kernel.benchmarks import mitigator as mitigator_bench
 
 from argus_kernel.cli import main
 from argus_kernel.config import KernelConfig
 from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor
 from argus_kernel.rerouting import _MAX_EXPANSIONS
-from benchmarks import kernel as kernel_bench
-from benchmarks import mitigator as mitigator_bench
 
 
 def test_kernel_bench_reports_median_p99_and_max_per_mode() -> None:
@@ -57,7 +57,7 @@ def test_enclosed_goal_is_found_without_a_whole_grid_search() -> None:
 
 
 def test_G0_switch_bench_reports_on_off_difference_per_mode() -> None:
-    from benchmarks import switch as switch_bench
+    from argus_kernel.benchmarks import switch as switch_bench
 
     result = switch_bench.run(frames=12, actors=4, repeat=1, rounds=1)
     assert [r["control"] for r in result["rows"]] == ["ADS", "MITIGATOR"]
@@ -67,7 +67,7 @@ def test_G0_switch_bench_reports_on_off_difference_per_mode() -> None:
 
 
 def test_hostile_bench_reports_every_case_and_memory_stays_bounded() -> None:
-    from benchmarks import hostile
+    from argus_kernel.benchmarks import hostile
 
     result = hostile.run(repeat=1, frames=2_000)
     assert {r["case"] for r in result["rows"]} == set(hostile.cases())

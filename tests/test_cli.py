@@ -26,8 +26,9 @@ def test_importing_the_property_suites_leaves_the_hypothesis_profile_alone() -> 
 
     code = ("from hypothesis import settings\n"
             "before = settings.get_current_profile_name()\n"
-            "import properties.gate_machine, properties.config_props, properties.monitor_props, "
-            "properties.rerouting_props, properties.strategies, argus_kernel.testing\n"
+            "import argus_kernel.properties.gate_machine, argus_kernel.properties.config_props, "
+            "argus_kernel.properties.monitor_props, "
+            "argus_kernel.properties.rerouting_props, argus_kernel.properties.strategies, argus_kernel.testing\n"
             "print(before, settings.get_current_profile_name())\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     before, after = out.stdout.split()
@@ -35,10 +36,11 @@ def test_importing_the_property_suites_leaves_the_hypothesis_profile_alone() -> 
 
 
 def test_there_is_one_flag_streams() -> None:
-    import argus_kernel.testing
-    import properties.strategies
+    import argus_kernel.properties.strategies
 
-    assert properties.strategies.flag_streams is argus_kernel.testing.flag_streams
+    import argus_kernel.testing
+
+    assert argus_kernel.properties.strategies.flag_streams is argus_kernel.testing.flag_streams
 
 
 @pytest.mark.parametrize("argv", [
@@ -52,9 +54,9 @@ def test_there_is_one_flag_streams() -> None:
 def test_documented_mistakes_end_in_one_line_and_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str],
                                                          monkeypatch: pytest.MonkeyPatch) -> None:
     if argv[0] == "verify" and argv[2] == "F-c.bogus":  # the selector is valid, the claim id is not
-        import proofs.registry
+        import argus_kernel.proofs.registry
 
-        monkeypatch.setattr(proofs.registry, "run_all", lambda **_: [])
+        monkeypatch.setattr(argus_kernel.proofs.registry, "run_all", lambda **_: [])
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"argus-kernel {argv[0]}: error: ")
@@ -72,7 +74,7 @@ def test_an_empty_scenario_folder_and_bad_numbers_are_refused(tmp_path: object, 
 
 
 def test_verify_runs_one_claim() -> None:
-    from proofs.registry import claim_selects, providers_for
+    from argus_kernel.proofs.registry import claim_selects, providers_for
 
     assert providers_for(["F-c.envelope"]) == ["mitigator F-c"]
     assert providers_for(["F-d"]) == ["takeover gate G1–G9", "gate latency F-d"]

@@ -4,7 +4,7 @@ The profile (``ARGUS_HYPOTHESIS_PROFILE``: "ci" by default, or "thorough") comes
 ``properties/profiles.py``.
 """
 
-from properties.config_props import (
+from argus_kernel.properties.config_props import (
     test_config_digest_identifies_config,
     test_config_every_invalid_config_raises_ConfigError_naming_field,
     test_config_every_valid_config_constructs,

@@ -7,12 +7,12 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from argus_kernel.proofs.casadi_ops import CASADI, kbm_step_function, pure_pursuit_function
+from argus_kernel.properties.profiles import load_profile
 from hypothesis import given
 from hypothesis import strategies as st
 
 from argus_kernel.dynamics import MATH, NUMPY, kbm_rollout, kbm_step, pure_pursuit, step_distance
-from proofs.casadi_ops import CASADI, kbm_step_function, pure_pursuit_function
-from properties.profiles import load_profile
 
 load_profile()
 

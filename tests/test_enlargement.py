@@ -6,10 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from argus_kernel.dynamics import MATH, kbm_step
-from argus_kernel.prediction import enlargement
-from proofs.enlargement import (
+from argus_kernel.proofs.enlargement import (
     AGREE_TOL,
     CLAIM_ID,
     FrameResult,
@@ -22,6 +19,9 @@ from proofs.enlargement import (
     vehicle,
     worst_at_frame,
 )
+
+from argus_kernel.dynamics import MATH, kbm_step
+from argus_kernel.prediction import enlargement
 
 H, DT = 60, 0.05
 SC = vehicle("vehicle v0=10 Δa=1 Δδ=0.02", 10.0, 1.0, 0.02)

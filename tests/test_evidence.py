@@ -15,6 +15,7 @@ from typing import Any
 
 import jsonschema
 import pytest
+from argus_kernel.proofs.gate_proofs import MUTANTS
 
 from argus_kernel.cli import main
 from argus_kernel.evidence import safety_case
@@ -28,7 +29,6 @@ from argus_kernel.evidence.bundle import (
 )
 from argus_kernel.evidence.requirements import ids_in_name, ids_in_text
 from argus_kernel.gate import TakeoverGate
-from proofs.gate_proofs import MUTANTS
 
 QUICK = dict(steps=("claims", "sim"), providers=["F-a", "F-c"], sim_scenarios=["cs3_stop_sign_ignored"], jobs=1,
              quiet=True)

@@ -10,11 +10,11 @@ from typing import Any
 
 import pytest
 import z3
+from argus_kernel.proofs import fc_proofs as fc
+from argus_kernel.proofs.claims import ClaimResult
 
 from argus_kernel.dynamics import MATH, step_distance
 from argus_kernel.envelope import EnvelopeParams, envelope_radicand, envelope_speed, phi_safe, restart_gap
-from proofs import fc_proofs as fc
-from proofs.claims import ClaimResult
 
 EXPECTED = {
     "F-c.envelope": "PROVED",

@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from argus_kernel.proofs.g0_proofs import VARIANTS, preset_domain, prove_g0, run_g0_claims, state_only_counterexample
+from argus_kernel.properties.composed_props import LaneLoop, LaneRun, adversarial_runs
 from hypothesis import HealthCheck, given, settings
 
 from argus_kernel import ArgusKernel, KernelConfig
@@ -15,8 +17,6 @@ from argus_kernel.dispatch import STOP_COMMAND, ads_command, switching_condition
 from argus_kernel.envelope import envelope_speed
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 from argus_kernel.testing import frames
-from proofs.g0_proofs import VARIANTS, preset_domain, prove_g0, run_g0_claims, state_only_counterexample
-from properties.composed_props import LaneLoop, LaneRun, adversarial_runs
 
 CFG = KernelConfig()
 
@@ -137,7 +137,7 @@ def test_G0_hand_back_only_when_the_ads_command_is_inside_every_envelope() -> No
             assert d.record["phi_safe"]["event"] == "takeover"
         return d
 
-    import properties.composed_props as cp
+    import argus_kernel.properties.composed_props as cp
 
     class Probe(ArgusKernel):
         def step(self, frame: Frame):  # type: ignore[no-untyped-def,override]
@@ -225,8 +225,8 @@ def test_G0_the_screen_decides_the_switch_exactly_as_the_full_leader_search(fram
 
 def test_G0_Fc_a_preset_outside_a_proof_domain_fails_verify(monkeypatch: pytest.MonkeyPatch) -> None:
     """Deliverable "constants from the presets": a shipped preset outside a proof's domain fails the claim."""
-    import proofs.fc_proofs as fc
-    import proofs.g0_proofs as g0
+    import argus_kernel.proofs.fc_proofs as fc
+    import argus_kernel.proofs.g0_proofs as g0
 
     monkeypatch.setitem(fc.PRESETS, "too weak an IDM", lambda: KernelConfig(idm_a=1.0))  # ε ≥ a·dt
     assert fc._claim_no_stall(False, None).status != "PROVED"
@@ -236,7 +236,7 @@ def test_G0_Fc_a_preset_outside_a_proof_domain_fails_verify(monkeypatch: pytest.
 
 
 def test_G0_a_paper_preset_beyond_the_gate_proofs_fails_verify(monkeypatch: pytest.MonkeyPatch) -> None:
-    import proofs.g0_proofs as g0
+    import argus_kernel.proofs.g0_proofs as g0
 
     monkeypatch.setattr(g0, "PRESETS", {**g0.PRESETS, "wide paper": lambda: KernelConfig.paper().replace(
         M=40, l=4, R=40)})

@@ -6,9 +6,9 @@ import subprocess
 import sys
 
 import pytest
+from argus_kernel.properties.gate_reference import ReferenceGate
 
 from argus_kernel import Control, HazardFlags, KernelConfig, TakeoverGate
-from properties.gate_reference import ReferenceGate
 
 C = HazardFlags(collision=True)
 S = HazardFlags(signal=True)

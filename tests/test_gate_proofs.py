@@ -7,9 +7,8 @@ import subprocess
 import sys
 
 import pytest
-
-from proofs import gate_proofs as gp
-from proofs.translate import TranslationError, translate
+from argus_kernel.proofs import gate_proofs as gp
+from argus_kernel.proofs.translate import TranslationError, translate
 
 
 def test_G1_G9_proved_for_small_windows() -> None:

@@ -202,7 +202,7 @@ def test_Fd_takeover_in_the_frame_condition_3_is_met_with_the_mitigator_trajecto
 def test_Fa_claim_rejects_a_check_that_always_holds(monkeypatch: pytest.MonkeyPatch) -> None:
     """F-a's evidence (proofs/fa_claim.py) fails on a wrong variant of the check: one that always reports
     s_0 ∈ Φ_safe."""
-    from proofs.fa_claim import run_fa_claim
+    from argus_kernel.proofs.fa_claim import run_fa_claim
 
     assert run_fa_claim()[0].status == "EVIDENCED"
     monkeypatch.setattr(ArgusKernel, "_initial_state_check",

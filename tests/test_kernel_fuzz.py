@@ -4,12 +4,12 @@ frames in the CI profile) and a long run with flat memory."""
 from __future__ import annotations
 
 import numpy as np
+from argus_kernel.properties.profiles import load_profile, scaled_settings
 from hypothesis import given
 from hypothesis import strategies as st
 
 from argus_kernel import ArgusKernel, Control, KernelConfig
 from argus_kernel.testing import frame_sequences, hostile_frames
-from properties.profiles import load_profile, scaled_settings
 
 load_profile()
 V_MAX = KernelConfig().max_speed  # no dispatched speed may exceed it
@@ -48,7 +48,7 @@ def test_long_run_memory_is_flat() -> None:
     1,000 frames does not grow by more than 5 MB over the remaining 9,000."""
     import resource
 
-    from benchmarks.monitor import scene_frames
+    from argus_kernel.benchmarks.monitor import scene_frames
 
     fr = scene_frames(16, 50)
     kernel = ArgusKernel(KernelConfig())

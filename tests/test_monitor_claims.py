@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from proofs.monitor_claims import STRICT_RULE_MUTANT, _replay_counterexample, prove_eventual_flag
-from properties.monitor_props import test_Fb_prediction_and_eventual_flag_on_exact_scenes  # noqa: F401
+from argus_kernel.proofs.monitor_claims import STRICT_RULE_MUTANT, _replay_counterexample, prove_eventual_flag
+from argus_kernel.properties.monitor_props import test_Fb_prediction_and_eventual_flag_on_exact_scenes  # noqa: F401
 
 
 def test_Fb_counterexample_is_real_on_the_shipped_monitor() -> None:
@@ -29,8 +29,7 @@ def test_Fb_eventual_rejects_the_strict_rule_mutant() -> None:
 def test_Fb_prediction_property_catches_a_monitor_that_ignores_vehicle_history(monkeypatch: object) -> None:
     """The F-b.prediction check is not vacuous: a wrong monitor that never estimates (a, δ) fails it."""
     import pytest
-
-    from proofs.monitor_claims import _sample_prediction
+    from argus_kernel.proofs.monitor_claims import _sample_prediction
 
     mp: pytest.MonkeyPatch = monkeypatch  # type: ignore[assignment]
     mp.setattr("argus_kernel.monitor.estimate_vehicle_controls", lambda *args: (0.0, 0.0))

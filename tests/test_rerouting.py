@@ -10,6 +10,11 @@ import sys
 import numpy as np
 import pytest
 import shapely
+from argus_kernel.properties.rerouting_props import (  # noqa: F401  (collected by pytest)
+    test_reroute_no_path_stops_before_blockage,
+    test_reroute_starts_at_the_ego,
+    test_reroute_waypoints_on_traversable_cells,
+)
 from hypothesis import given
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
@@ -28,11 +33,6 @@ from argus_kernel.rerouting import (
     static_obstacles,
 )
 from argus_kernel.scene import Actor, ActorKind, EgoState, NavPoint, Scene
-from properties.rerouting_props import (  # noqa: F401  (collected by pytest)
-    test_reroute_no_path_stops_before_blockage,
-    test_reroute_starts_at_the_ego,
-    test_reroute_waypoints_on_traversable_cells,
-)
 
 EGO = EgoState(0.0, 0.0, 0.0, 8.0)  # 4.9 m × 2.1 m: inflation r = 2.45 m
 R = 0.5 * EGO.length

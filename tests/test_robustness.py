@@ -249,11 +249,11 @@ def _finite(decision: Any) -> None:
     assert np.isfinite(speeds).all() and (speeds >= 0).all()
 
 
+from argus_kernel.properties.profiles import scaled_settings  # noqa: E402
 from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from argus_kernel.testing import HOSTILE_OBJECT_KINDS, frames, hostile_frames, hostile_object_frame  # noqa: E402
-from properties.profiles import scaled_settings  # noqa: E402
 
 
 @st.composite

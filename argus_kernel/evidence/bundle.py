@@ -118,7 +118,7 @@ def _git() -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------------- claims
 
 def _run_claims(opts: EvidenceOptions, say: Callable[[str], None]) -> list[Any]:
-    from proofs.registry import providers
+    from argus_kernel.proofs.registry import providers
 
     chosen = [(n, f) for n, f in providers()
               if not opts.providers or any(p.lower() in n.lower() for p in opts.providers)]
@@ -287,7 +287,7 @@ def _run_bench(say: Callable[[str], None]) -> dict[str, Any]:
     results: dict[str, Any] = {}
     for name in BENCHMARKS:
         say(f"bench: {name}")
-        results[name] = importlib.import_module(f"benchmarks.{name}").run()
+        results[name] = importlib.import_module(f"argus_kernel.benchmarks.{name}").run()
     return {"components": list(BENCHMARKS), "timings": results}
 
 
