@@ -42,6 +42,7 @@ _T = TypeVar("_T")
 
 EGO_PREDICTION_MODES: tuple[str, ...] = ("paper", "tracking")
 _BOOL_FIELDS: tuple[str, ...] = ("mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
+                                 "collider_response",
                                  "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict",
                                  "envelope_enabled", "composed_safety", "deadline",
                                  "stop_lines")
@@ -388,6 +389,14 @@ class KernelConfig:
         "(ego tracking prediction vs the monitor's actor boxes; same-lane followers excluded), so a "
         "rerouted lane change yields to traffic in the target lane. Only lowers the dispatched speed.",
     )
+    collider_response: bool = _param(
+        True, unit="-", admissible="True | False",
+        source="argus_kernel choice beyond the paper (issue 15: the paper's mitigator answers leaders only); "
+        "road-ready default (SPEC §7 revision 2); paper(): False",
+        doc="Answer a predicted collider the IDM does not brake for (oncoming, crossing, from the side): the "
+        "mitigator predicts its plan and a stop against the monitor's boxes of these colliders and brakes to a "
+        "stop when that makes the first contact later. Only lowers the dispatched speed (docs/mitigator.md).",
+    )
     mitigator_clear_side_colliders: bool = _param(
         True, unit="-", admissible="True | False",
         source="argus_kernel choice beyond the paper (SPEC §4: every predicted collider is a leader); issue 6"
@@ -506,7 +515,7 @@ class KernelConfig:
         return cls(composed_safety=False, stop_lines=False, grid_cell=1.0, road_boundary_inflation=None,
                    obstacle_inflation=None, mitigator_path_colliders=False, astar_right_weight=0.0,
                    mitigator_clear_side_colliders=False, reroute_clearance_cap=False, recovery_strict=False,
-                   yellow_stop_decel=None)
+                   yellow_stop_decel=None, collider_response=False)
 
     @classmethod
     def argus_release(cls) -> KernelConfig:

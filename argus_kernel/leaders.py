@@ -49,6 +49,9 @@ class Leader:
     #: in the corridor now: braking for it is the monitor's and the gate's business, not a longitudinal
     #: leader's (the composed-safety switch and G0 are about longitudinal leaders)
     along: bool = True
+    #: True for a predicted collider moving towards the ego along the path (its velocity component along
+    #: the path is negative; `speed` is then 0): an oncoming car in or drifting into the ego's path
+    oncoming: bool = False
 
 
 class PathFrame:
@@ -219,7 +222,8 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
                 if sj + along <= 0.0:  # behind the ego along the path: use the direct distance
                     gap = max(0.0, math.hypot(a.x - ego.x, a.y - ego.y) - half_l - max(a.length, a.width) / 2)
                 leaders.append(Leader(a.id, kind, gap, speed, "collider",
-                                      kind == "static" or in_corridor or math.cos(rel) > 0.5))
+                                      kind == "static" or in_corridor or math.cos(rel) > 0.5,
+                                      a.kind is not ActorKind.STATIC and a.speed * math.cos(rel) < 0.0))
             elif in_corridor and kind == "static":
                 leaders.append(Leader(a.id, kind, gap, 0.0, "corridor"))
             elif in_corridor and (nearest_vehicle is None or gap < nearest_vehicle.gap):

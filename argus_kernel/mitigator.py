@@ -200,5 +200,52 @@ class HazardMitigator:
             if extra or swept:
                 leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra, cache) + swept
                 speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
+        if cfg.collider_response and speed > 0.0:
+            answer = self.collider_response(frame, rr.waypoints, monitor, leaders, speed)
+            if answer is not None:
+                speed, binding = 0.0, answer
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)
+
+    def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
+                          leaders: tuple[Leader, ...], speed: float) -> str | None:
+        """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
+        a predicted collider the IDM does not brake for, an oncoming one (`Leader.oncoming`) or one that is
+        not a longitudinal leader (`Leader.along` False, or no leader at all: a crossing car, a pedestrian,
+        an actor closing from the side). Two candidates, both inside every leader's braking envelope (the
+        planned speed is, and a stop is): the plan, and braking to a stop. Each is predicted along the
+        mitigator's path with the ego tracking prediction (`predict_ego_tracking`, as in `path_colliders`)
+        against the monitor's predicted boxes of these colliders; the stop is chosen when its first
+        predicted contact comes later than the plan's (or it has none while the plan has one). Returns the
+        binding string for the stop ("response:<id>"), or None to keep the plan."""
+        cfg = self.config
+        by_id = {lead.id: lead for lead in leaders if lead.reason == "collider"}
+        ids = [c for c in monitor.colliders
+               if c not in by_id or by_id[c].oncoming or not by_id[c].along]
+        if not ids:
+            return None
+        index = {a: j for j, a in enumerate(monitor.actor_ids)}
+        rows = np.array([index[c] for c in ids if c in index], dtype=np.intp)
+        if not rows.shape[0]:
+            return None
+        ego = frame.ego
+        wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
+        if wps.shape[0] > _PATH_CHECK_POINTS:
+            wps = wps[np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)]
+        ab = monitor.actors
+        g = enlargement(cfg.enlarge_ego, cfg.horizon)
+        first: list[int] = []
+        for candidate in (speed, 0.0):
+            ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps,
+                                                   np.full(wps.shape[0], candidate), ego.length, cfg.dt,
+                                                   cfg.horizon, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
+                                                   -cfg.ref_max_brake, cfg.ref_max_accel)
+            eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+            hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
+                              ab.s[rows], np.broadcast_to(ab.hl, ab.x.shape)[rows],
+                              np.broadcast_to(ab.hw, ab.x.shape)[rows]).any(axis=0)
+            first.append(int(np.argmax(hit)) if hit.any() else cfg.horizon + 1)
+        plan_first, stop_first = first
+        if stop_first > plan_first:
+            return "response:" + ",".join(str(i) for i in ids)
+        return None

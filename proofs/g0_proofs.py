@@ -370,7 +370,8 @@ def _assumptions(cfg: KernelConfig) -> list[str]:
         "frame_period assumption monitors.",
         "Leaders: any behaviour braking at most B_lead (checked at run time by the leader_braking monitor).",
         "The ADS's command is the largest speed of its trajectory (dispatch.ads_command); the mitigator's "
-        "plan commands at most the envelope of every leader of its path (F-c.envelope-idm).",
+        "plan commands at most the envelope of every leader of its path (F-c.envelope-idm; the collider "
+        "response of issue 15 can only replace that command by 0, tests/test_collider_response.py).",
         *G0_NOT_COVERED,
     ]
 

@@ -50,7 +50,7 @@ ROAD_READY = {"composed_safety": (True, False), "stop_lines": (True, False), "ye
               "grid_cell": (0.5, 1.0), "road_boundary_inflation": (1.2, None), "obstacle_inflation": (1.3, None),
               "mitigator_path_colliders": (True, False), "mitigator_clear_side_colliders": (True, False),
               "astar_right_weight": (2.0, 0.0), "reroute_clearance_cap": (True, False),
-              "recovery_strict": (True, False)}
+              "recovery_strict": (True, False), "collider_response": (True, False)}
 
 
 def test_paper_preset_is_the_paper_and_the_default_is_road_ready() -> None:
@@ -286,7 +286,7 @@ def test_every_field_is_documented() -> None:
 def test_field_ranges_cover_numeric_fields_and_contain_defaults() -> None:
     flags = {"envelope_enabled", "mitigator_rerouting", "mitigator_augmentation", "mitigator_path_colliders",
              "mitigator_clear_side_colliders", "reroute_clearance_cap", "recovery_strict", "composed_safety",
-             "deadline", "stop_lines"}
+             "deadline", "stop_lines", "collider_response"}
     numeric = {f.name for f in dataclasses.fields(KernelConfig)} - {"ego_prediction", "idm_kind_gaps", *flags}
     assert set(FIELD_RANGES) == numeric
     for cfg in (KernelConfig.paper(), KernelConfig.argus_release()):

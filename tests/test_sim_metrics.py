@@ -382,3 +382,28 @@ def test_write_report_smoke(tmp_path: Path) -> None:
     assert md2.split("## Plots")[0].rstrip() == md.split("## Plots")[0].rstrip()
     with pytest.raises(ValueError):
         write_report(runs, tmp_path / "out3", command="x", rollout_plots="some")
+
+
+def test_do_no_harm_reports_introduced_violations_and_late_takeovers() -> None:
+    """Issue 15: a kernel run's violations beyond the bare run's (per kind) are "introduced", with their
+    cause; a takeover starting within a frame of a violation the bare run also has is "late"."""
+    from argus_kernel.sim.metrics import do_no_harm, markdown, summarise
+
+    def run(kernel: bool, violations: list[dict[str, object]], takeovers: list[dict[str, object]]) -> dict[str, object]:
+        return {"scenario": "s", "ads": "a", "seed": 0, "kernel": kernel,
+                "perception": "privileged" if kernel else None, "variant": "full" if kernel else "bare",
+                "dt": 0.05, "violations": violations, "takeovers": takeovers,
+                "frames": 100, "route_length_m": 100.0, "progress_m": 100.0, "distance_m": 100.0, "completed": True,
+                "skill": "TSign", "hazards": [], "mitigator_frames": 10, "assumption_violations": {}}
+
+    red = {"kind": "red_light", "t": 3.0, "frame": 60, "controller": "MITIGATOR", "detail": "crossed"}
+    hit = {"kind": "collision_vehicle", "t": 4.0, "frame": 80, "controller": "MITIGATOR", "detail": "head-on"}
+    tk = {"start": 2.95, "end": None, "trigger": ["signal"]}
+    runs = [run(False, [red], []), run(True, [red, hit], [tk])]
+    d = do_no_harm(runs)
+    assert d["count"] == 1 and d["introduced"][0]["kind"] == "collision_vehicle"
+    assert d["introduced"][0]["controller"] == "MITIGATOR" and d["introduced"][0]["takeover_start"] == 2.95
+    assert [x["kind"] for x in d["late_takeovers"]] == ["red_light"]
+    assert do_no_harm([run(False, [red], []), run(True, [red], [])])["count"] == 0
+    text = markdown(summarise(runs))
+    assert "## Do no harm" in text and "head-on" in text

@@ -412,6 +412,51 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                                                          and d["variant"] in _NO_AUGMENTATION)}
 
 
+def do_no_harm(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Issue 15's do-no-harm property, measured: every violation a kernel run (variant "full") has that the
+    bare run of the same scenario, stand-in and seed does not ("introduced": per kind, the kernel run's
+    violations beyond the bare run's count of that kind, with the controller and the takeover in force as
+    their cause), and every takeover that starts within one frame before a violation the bare run has too
+    ("late": too late to help, but charged to the kernel)."""
+    bare = {(str(r["scenario"]), str(r["ads"]), r.get("seed")): r for r in runs if not r["kernel"]}
+    introduced: list[dict[str, Any]] = []
+    late: list[dict[str, Any]] = []
+    for run in runs:
+        if not run["kernel"] or run.get("variant", "full") != "full":
+            continue
+        ref = bare.get((str(run["scenario"]), str(run["ads"]), run.get("seed")))
+        if ref is None:
+            continue
+        left: dict[str, int] = {}
+        for v in _violations(ref):
+            left[str(v["kind"])] = left.get(str(v["kind"]), 0) + 1
+        dt = float(run.get("dt") or 0.05)
+        for v in _violations(run):
+            kind = str(v["kind"])
+            if left.get(kind, 0) > 0:
+                left[kind] -= 1
+                for tk in _takeovers(run):
+                    if 0.0 <= float(v["t"]) - float(tk["start"]) <= dt + 1e-9:
+                        late.append({"scenario": run["scenario"], "ads": run["ads"],
+                                     "perception": run.get("perception"), "kind": kind, "t": v["t"],
+                                     "takeover_start": tk["start"]})
+                continue
+            in_force = in_force_takeover(run, int(v["frame"]))
+            introduced.append({"scenario": run["scenario"], "ads": run["ads"], "perception": run.get("perception"),
+                               "seed": run.get("seed"), "kind": kind, "t": v["t"], "controller": v.get("controller"),
+                               "takeover_start": None if in_force is None else in_force["start"],
+                               "trigger": None if in_force is None else ", ".join(in_force.get("trigger") or ()),
+                               "detail": v.get("detail", "")})
+    key = lambda d: (str(d["scenario"]), str(d["ads"]), _perception_key(d["perception"]), float(d["t"]))  # noqa: E731
+    introduced.sort(key=key)
+    late.sort(key=key)
+    per_ads: dict[str, int] = {}
+    for d in introduced:
+        per_ads[str(d["ads"])] = per_ads.get(str(d["ads"]), 0) + 1
+    return {"introduced": introduced, "count": len(introduced), "per_ads": dict(sorted(per_ads.items())),
+            "late_takeovers": late}
+
+
 _NO_AUGMENTATION = ("idm-only", "no-augmentation")
 #: The RQ4 variants that remove parts of the mitigator on purpose (`argus_kernel.sim.simulate.ABLATIONS`):
 #: the acceptance count of mitigator collisions is about the kernel as shipped, these are counted apart.
@@ -511,6 +556,7 @@ def summarise(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "rq1": rq1,
         "reductions": _reductions(runs, ads_names, perceptions),
         "mitigator_collisions": _mitigator_collisions(runs),
+        "do_no_harm": do_no_harm(runs),
         "accuracy": accuracy,
         "ablation": ablation,
         "sweeps": sweeps,
@@ -666,5 +712,26 @@ def markdown(summary: Mapping[str, Any]) -> str:
                             _fmt(d.get("brake_avoidable"), 0), _fmt(d.get("drive_avoidable"), 0),
                             _fc_cell(d.get("fc")), d["detail"]]
                            for d in mc["list"]])
+            out.append("")
+    dnh = summary.get("do_no_harm")
+    if dnh is not None:
+        out += ["## Do no harm: violations the kernel introduced", "",
+                "Every violation of a kernel run (full kernel) that the bare run of the same scenario, stand-in "
+                "and seed does not have, per kind: **" + str(dnh["count"]) + "** ("
+                + (", ".join(f"{a}: {n}" for a, n in dnh["per_ads"].items()) or "none") + "). The cause is the "
+                "controller at the violation and the takeover in force (its start and what triggered it).", ""]
+        if dnh["introduced"]:
+            out += _table(["Scenario", "ADS", "Perception", "t (s)", "Kind", "Controller", "Takeover at",
+                           "Trigger", "Detail"],
+                          [[d["scenario"], d["ads"], _fmt(d["perception"], 0), _fmt(d["t"], 2), d["kind"],
+                            _fmt(d["controller"], 0), _fmt(d["takeover_start"], 2), _fmt(d["trigger"], 0),
+                            d["detail"]] for d in dnh["introduced"]])
+            out.append("")
+        out += [f"Takeovers that start within one frame before a violation the bare run has too (too late to "
+                f"help, charged to the kernel): {len(dnh['late_takeovers'])}.", ""]
+        if dnh["late_takeovers"]:
+            out += _table(["Scenario", "ADS", "Perception", "Kind", "t (s)", "Takeover at"],
+                          [[d["scenario"], d["ads"], _fmt(d["perception"], 0), d["kind"], _fmt(d["t"], 2),
+                            _fmt(d["takeover_start"], 2)] for d in dnh["late_takeovers"]])
             out.append("")
     return "\n".join(out).rstrip("\n") + "\n"
