@@ -215,7 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "ARGUS_AUDIT_KEY_FILE)")
     r.set_defaults(func=_replay)
     b = sub.add_parser("bench", help="run a shipped benchmark")
-    b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS])
+    b.add_argument("component", nargs="?", default="all", choices=["all", *BENCHMARKS],
+                   help="which benchmark to run (default: all of them)")
     b.add_argument("--json", action="store_true", help="print the raw result as JSON")
     b.add_argument("--profile", action="store_true",
                    help="run the benchmark under cProfile and print where the time goes, before the report")

@@ -211,8 +211,11 @@ class HazardMitigator:
                           leaders: tuple[Leader, ...], speed: float) -> str | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
         a predicted collider the IDM does not brake for, an oncoming one (`Leader.oncoming`) or one that is
-        not a longitudinal leader (`Leader.along` False, or no leader at all: a crossing car, a pedestrian,
-        an actor closing from the side). Two candidates, both inside every leader's braking envelope (the
+        not a longitudinal leader (`Leader.along` False: a crossing car or pedestrian not yet in the
+        corridor). Colliders that are no leader at all stay unanswered: `find_leaders` dropped them on
+        purpose (a static one beside the reroute; with `mitigator_clear_side_colliders` a crossing car
+        already at the ego's side, which driving on clears, as braking would hold the ego in its way; a
+        follower cut off by the ADS's lane change). Two candidates, both inside every leader's braking envelope (the
         planned speed is, and a stop is): the plan, and braking to a stop. Each is predicted along the
         mitigator's path with the ego tracking prediction (`predict_ego_tracking`, as in `path_colliders`)
         against the monitor's predicted boxes of these colliders; the stop is chosen when its first
@@ -220,8 +223,7 @@ class HazardMitigator:
         binding string for the stop ("response:<id>"), or None to keep the plan."""
         cfg = self.config
         by_id = {lead.id: lead for lead in leaders if lead.reason == "collider"}
-        ids = [c for c in monitor.colliders
-               if c not in by_id or by_id[c].oncoming or not by_id[c].along]
+        ids = [c for c in monitor.colliders if c in by_id and (by_id[c].oncoming or not by_id[c].along)]
         if not ids:
             return None
         index = {a: j for j, a in enumerate(monitor.actor_ids)}

@@ -125,3 +125,23 @@ def test_the_runtime_and_the_cli_work_without_the_extras() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["ADS", "verify", "2"]
     assert "pip install 'argus-kernel[verify]'" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_every_argument_has_help_text() -> None:
+    """Issue 14: help text for every argument of every subcommand."""
+    import argparse
+
+    from argus_kernel.cli import build_parser
+
+    missing: list[str] = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}")
+            elif not action.help and not isinstance(action, argparse._HelpAction):
+                missing.append(f"{path}: {action.option_strings or action.dest}")
+
+    walk(build_parser(), "argus-kernel")
+    assert not missing, missing
