@@ -477,13 +477,14 @@ class ArgusKernel:
             standin = stand_in(frame, errors)
         else:
             # bounded work (SPEC §6): a frame beyond a declared count is rejected on its counts alone
-            errors = count_errors(frame) if usable else []
+            oversize = count_errors(frame) if usable else []
+            errors = oversize
             if not errors:
                 table = actor_table(frame) if usable else None
                 errors = frame_input_errors(frame, cfg.max_speed, table)
             if errors and self.strict:
                 raise InputError(errors)
-            if errors and (not usable or count_errors(frame) or not _serialisable(frame)):
+            if errors and (not usable or oversize or not _serialisable(frame)):
                 standin = stand_in(frame, errors)
         if not usable:  # nothing of it is usable
             t_next = self._last_t + 1 if self._last_t is not None else 0

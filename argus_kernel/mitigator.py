@@ -38,7 +38,7 @@ from argus_kernel.leaders import Leader, find_leaders
 from argus_kernel.monitor import MonitorResult
 from argus_kernel.prediction import KIND_CODES, Boxes, enlargement, predict_ego_tracking
 from argus_kernel.rerouting import Reroute, reroute
-from argus_kernel.scene import Frame, Trajectory
+from argus_kernel.scene import EgoState, Frame, Trajectory
 
 __all__ = ["HazardMitigator", "MitigatorPlan"]
 
@@ -122,6 +122,30 @@ class HazardMitigator:
             leaders = tuple(lead for lead in leaders if lead.reason == "corridor" and lead.kind != "static")
         return leaders
 
+    @staticmethod
+    def _check_points(waypoints: np.ndarray) -> np.ndarray:
+        """The mitigator's path without its first point (the ego), at most `_PATH_CHECK_POINTS` of it: the
+        waypoints the tracking predictions of `path_colliders` and `collider_response` follow."""
+        wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
+        if wps.shape[0] > _PATH_CHECK_POINTS:
+            # more than _PATH_CHECK_POINTS waypoints: the rounded, evenly spaced indices are > 1 apart, so
+            # they are distinct and increasing already (no np.unique needed)
+            wps = wps[np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)]
+        return wps
+
+    def _track(self, ego: EgoState, wps: np.ndarray, speed: float) -> tuple[np.ndarray, ...]:
+        """The ego predicted driving ``wps`` at desired ``speed`` (mode "tracking", SPEC §3)."""
+        cfg = self.config
+        return predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, np.full(wps.shape[0], speed),
+                                    ego.length, cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp,
+                                    cfg.max_steer, -cfg.ref_max_brake, cfg.ref_max_accel)
+
+    def _enlarged(self, ego: EgoState, track: tuple[np.ndarray, ...]) -> Boxes:
+        """The ego's enlarged boxes (paper's enlargement schedule) along a `_track` prediction."""
+        g = enlargement(self.config.enlarge_ego, self.config.horizon)
+        ex, ey, eth, ev = track
+        return Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+
     def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
                        v_intent: float) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
         """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
@@ -132,20 +156,9 @@ class HazardMitigator:
         before the touching pose (0 when the margin touches already): the grid's inflation does not bound
         the corners of a turning box, this does. Skipped only when the ego's box itself already overlaps
         (stopping cannot help then)."""
-        cfg = self.config
         ego = frame.ego
-        wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
-        if wps.shape[0] > _PATH_CHECK_POINTS:
-            # more than _PATH_CHECK_POINTS waypoints: the rounded, evenly spaced indices are > 1 apart, so
-            # they are distinct and increasing already (no np.unique needed)
-            idx = np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)
-            wps = wps[idx]
-        speeds = np.full(wps.shape[0], v_intent)
-        ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,
-                                               cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
-                                               -cfg.ref_max_brake, cfg.ref_max_accel)
-        g = enlargement(cfg.enlarge_ego, cfg.horizon)
-        eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+        ex, ey, eth, ev = track = self._track(ego, self._check_points(waypoints), v_intent)
+        eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
         hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
@@ -231,18 +244,11 @@ class HazardMitigator:
         if not rows.shape[0]:
             return None
         ego = frame.ego
-        wps = waypoints[1:] if waypoints.shape[0] > 1 else waypoints
-        if wps.shape[0] > _PATH_CHECK_POINTS:
-            wps = wps[np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)]
+        wps = self._check_points(waypoints)
         ab = monitor.actors
-        g = enlargement(cfg.enlarge_ego, cfg.horizon)
         first: list[int] = []
         for candidate in (speed, 0.0):
-            ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps,
-                                                   np.full(wps.shape[0], candidate), ego.length, cfg.dt,
-                                                   cfg.horizon, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
-                                                   -cfg.ref_max_brake, cfg.ref_max_accel)
-            eb = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
+            eb = self._enlarged(ego, self._track(ego, wps, candidate))
             hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
                               ab.s[rows], np.broadcast_to(ab.hl, ab.x.shape)[rows],
                               np.broadcast_to(ab.hw, ab.x.shape)[rows]).any(axis=0)
