@@ -394,8 +394,18 @@ class KernelConfig:
         source="argus_kernel choice beyond the paper (issue 15: the paper's mitigator answers leaders only); "
         "road-ready default (SPEC §7 revision 2); paper(): False",
         doc="Answer a predicted collider the IDM does not brake for (oncoming, crossing, from the side): the "
-        "mitigator predicts its plan and a stop against the monitor's boxes of these colliders and brakes to a "
-        "stop when that makes the first contact later. Only lowers the dispatched speed (docs/mitigator.md).",
+        "mitigator predicts its plan, a stop, holding its speed and proceeding at the limit against the "
+        "monitor's boxes of these colliders and dispatches the one that meets them latest; a crossing car "
+        "whose band the ego can no longer stop before is answered so, not braked for. Every candidate is "
+        "inside every leader's braking envelope (docs/mitigator.md 'Collider response').",
+    )
+    collider_hold: int = _param(
+        4, unit="frames", rng=FieldRange("int", 1, 200),
+        source="argus_kernel choice beyond the paper (issue 15: perturbed perception drops a collider for one "
+        "or two frames and the IDM releases the brake); road-ready default (SPEC §7 revision 2); paper(): 1",
+        doc="While the mitigator drives, an actor the monitor predicted as a collider within the last "
+        "collider_hold frames (this one included) and still present is answered as a collider (leader and "
+        "collider response); 1: this frame's colliders only, the paper's mitigator.",
     )
     mitigator_clear_side_colliders: bool = _param(
         True, unit="-", admissible="True | False",
@@ -515,7 +525,7 @@ class KernelConfig:
         return cls(composed_safety=False, stop_lines=False, grid_cell=1.0, road_boundary_inflation=None,
                    obstacle_inflation=None, mitigator_path_colliders=False, astar_right_weight=0.0,
                    mitigator_clear_side_colliders=False, reroute_clearance_cap=False, recovery_strict=False,
-                   yellow_stop_decel=None, collider_response=False)
+                   yellow_stop_decel=None, collider_response=False, collider_hold=1)
 
     @classmethod
     def argus_release(cls) -> KernelConfig:

@@ -267,6 +267,8 @@ class ArgusKernel:
         self._obs: Observation | None = None  # the assumption monitors' memory (previous frame)
         self._cmd_before: float | None = None  # the command dispatched two frames ago
         self._pose: tuple[float, float, float, float] | None = None  # last known good (x, y, heading, speed)
+        self._seen: dict[int | str, int] = {}  # collider id → last frame the monitor predicted it (collider_hold)
+        self._stop_at: int | None = None  # the last frame the collider response dispatched a stop (collider_hold)
         self._replay_deadline: dict[str, Any] | None = None  # replay: the logged deadline events, not the clock
         self._lock = threading.Lock()  # one kernel serves one vehicle: concurrent steps are serialised
         self.audit_ok = True  # False once an audit write failed (the log is then closed; decisions go on)
@@ -283,6 +285,8 @@ class ArgusKernel:
         self._obs = None
         self._cmd_before = None
         self._pose = None
+        self._seen = {}
+        self._stop_at = None
         if self._log is not None:
             try:
                 self._log.mark_reset()
@@ -499,6 +503,7 @@ class ArgusKernel:
             except Exception as err:  # fail-safe: the kernel must not raise in the default mode
                 errors.append(f"monitor: {type(err).__name__}: {err}")
         timings["monitor_ms"] = (time.perf_counter_ns() - t0) / 1e6
+        held = self._hold_colliders(frame.t, result.colliders) if result is not None and not errors else ()
         hazardous = HazardFlags(collision=True, signal=True, stall=False, imminent=cfg.composed_safety)
         flags = hazardous if errors or result is None else result.flags
         if result is not None and not errors and cfg.recovery_strict and self.gate.control is Control.MITIGATOR:
@@ -558,7 +563,11 @@ class ArgusKernel:
                 reasons.append("deadline: frame budget exceeded before the mitigator planned: stop trajectory")
             elif result is not None:
                 try:
-                    made = self.mitigator.plan(frame, result, _observed_bounds(assumptions))
+                    # F-c.R3: a response stop within the last collider_hold − 1 frames holds through a dropout
+                    stopped = self._stop_at is not None and 0 < frame.t - self._stop_at < cfg.collider_hold
+                    made = self.mitigator.plan(frame, result, _observed_bounds(assumptions), held, stopped)
+                    if made.binding.startswith("response:stop") and made.binding != "response:stop-held":
+                        self._stop_at = frame.t
                     if not made.trajectory.problems():
                         planned, plan_json, plan_leaders = made.trajectory, made.to_json(), made.leaders
                     else:
@@ -647,6 +656,19 @@ class ArgusKernel:
             event = "hand-back"
         outside = self._outside_phi_safe(frame.ego, leaders)
         return {"event": event, "leaders": len(leaders), "holds": not outside, "outside": outside}
+
+    def _hold_colliders(self, t: int, colliders: tuple[int | str, ...]) -> tuple[int | str, ...]:
+        """`KernelConfig.collider_hold` (docs/mitigator.md "Collider response"): the ids the monitor predicted
+        as colliders within the last collider_hold − 1 frames but not in frame ``t``; records this frame's.
+        Bounded: only ids seen within the window are kept."""
+        hold = self.config.collider_hold
+        if hold <= 1:
+            return ()
+        for c in colliders:
+            self._seen[c] = t
+        self._seen = {c: last for c, last in self._seen.items() if 0 <= t - last < hold}
+        now = set(colliders)
+        return tuple(c for c in self._seen if c not in now)
 
     def _ads_leaders(self, frame: Frame, result: Any, clear_side_colliders: bool) -> list[Any]:
         """The leaders along the ADS's path (`find_leaders`; the path starts at the ego)."""

@@ -8,7 +8,8 @@ Leaders of the ego along its (rerouted) path:
   static collider outside the corridor of the (rerouted) path: it cannot move into the path, and the
   rerouting already avoids it (without this the ego stops beside the obstacle it is bypassing); and,
   with ``clear_side_colliders`` only, except a crossing or oncoming vehicle that has already reached the
-  ego's side (braking would hold the ego in its path);
+  ego's side (braking would hold the ego in its path) or, when the caller passes ``can_stop``, whose band
+  the ego can no longer stop before (braking would end inside it; issue 15, docs/mitigator.md);
 * every static obstacle in the corridor;
 * every active stop-signal region in the corridor: a virtual static leader standing at the stop line, with
   standstill gap `stop_line_gap` so that the ego stops inside the region;
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -165,20 +167,31 @@ def _extent_along(length: float, width: float, rel: float) -> float:
     return 0.5 * (abs(math.cos(rel)) * length + abs(math.sin(rel)) * width)
 
 
-def _at_side(actor: Actor, rel: float, near_edge: float, half_l: float) -> bool:
+def _at_side(actor: Actor, rel: float, near_edge: float, half_l: float,
+             can_stop: Callable[[float], bool] | None = None) -> bool:
     """A vehicle crossing the path or coming head-on (heading at least 60° off the path) whose near edge
     along the path (``near_edge``, from the ego's centre) is already behind the ego's front bumper: the ego
-    occupies the band the actor will sweep, and stopping keeps it there; only driving on clears it."""
-    return actor.kind is ActorKind.VEHICLE and math.cos(rel) <= 0.5 and near_edge < half_l
+    occupies the band the actor will sweep, and stopping keeps it there; only driving on clears it.
+    With ``can_stop`` (net gap → whether the ego can still stop before it, the envelope's Φ_safe with the
+    actor standing there), also a crossing one (heading within 30° of square to the path; not head-on, whose
+    band comes to the ego whether it stops or not) whose band the ego can no longer stop before: braking
+    would end in it."""
+    if actor.kind is not ActorKind.VEHICLE or math.cos(rel) > 0.5:
+        return False
+    if near_edge < half_l:
+        return True
+    return can_stop is not None and abs(math.cos(rel)) <= 0.5 and not can_stop(near_edge - half_l)
 
 
 def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], colliders: tuple[int | str, ...],
                  signals: tuple[StopSignal, ...], active_signal_ids: tuple[int | str, ...],
                  blockage: tuple[float, float] | None, *, stop_region_size: float,
-                 clear_side_colliders: bool = False, cache: dict[str, Any] | None = None) -> list[Leader]:
+                 clear_side_colliders: bool = False, cache: dict[str, Any] | None = None,
+                 can_stop: Callable[[float], bool] | None = None) -> list[Leader]:
     """The leaders of SPEC §4 for the ego following `path` (see module docstring). With
     ``clear_side_colliders`` (`KernelConfig.mitigator_clear_side_colliders`), a colliding vehicle that
-    crosses or comes head-on and has already reached the ego's side is not a leader (`_at_side`).
+    crosses or comes head-on and has already reached the ego's side, or (with ``can_stop``) whose band the
+    ego can no longer stop before, is not a leader (`_at_side`).
     ``cache``: a dict the caller keeps for calls with the same ego, path and actors (only ``colliders``
     differ): the path frame and the actors' projections are computed once."""
     cache = {} if cache is None else cache
@@ -216,7 +229,7 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
             gap = max(0.0, sj - half_l - along)
             speed = max(0.0, a.speed * math.cos(rel)) if a.kind is not ActorKind.STATIC else 0.0
             kind = _KIND_NAME.get(a.kind, "vehicle")
-            if a.id in collider_set and clear_side_colliders and _at_side(a, rel, sj - along, half_l):
+            if a.id in collider_set and clear_side_colliders and _at_side(a, rel, sj - along, half_l, can_stop):
                 continue
             if a.id in collider_set and not (kind == "static" and not in_corridor):
                 if sj + along <= 0.0:  # behind the ego along the path: use the direct distance

@@ -25,13 +25,14 @@ Runtime imports: standard library and numpy.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from argus_kernel.config import KernelConfig
-from argus_kernel.envelope import envelope_speed
+from argus_kernel.envelope import envelope_speed, phi_safe
 from argus_kernel.geometry import obb_overlap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.leaders import Leader, find_leaders
@@ -111,13 +112,28 @@ class HazardMitigator:
             best, binding = cfg.max_speed, "max_speed"
         return best, idm_speed, env, binding
 
-    def _leaders(self, frame: Frame, rr: Reroute, monitor: MonitorResult,
-                 colliders: tuple[int | str, ...], cache: dict[str, Any] | None = None) -> tuple[Leader, ...]:
+    def _can_stop(self, v: float) -> Callable[[float], bool]:
+        """Net gap → whether the ego at speed v can still stop before a standing obstacle there: the
+        envelope's own Φ_safe (`envelope.phi_safe`, leader speed 0) with the configured bounds."""
         cfg = self.config
+
+        def can_stop(gap: float) -> bool:
+            return phi_safe(v, gap, 0.0, dt=cfg.dt, b_ego=cfg.envelope_b_ego, B_lead=cfg.envelope_B_lead,
+                            a_max=cfg.envelope_a_max, margin=cfg.envelope_margin)
+        return can_stop
+
+    def _leaders(self, frame: Frame, rr: Reroute, monitor: MonitorResult,
+                 colliders: tuple[int | str, ...], cache: dict[str, Any] | None = None,
+                 v: float = 0.0) -> tuple[Leader, ...]:
+        cfg = self.config
+        # collider_response: a crossing car whose band the ego can no longer stop before is answered by
+        # `collider_response` (plan, stop or hold, by predicted contact), not braked for as a leader
+        can_stop = self._can_stop(v) if cfg.collider_response else None
         leaders = tuple(find_leaders(frame.ego, rr.waypoints, frame.scene.actors, colliders,
                                      frame.scene.stop_signals, monitor.active_signals,
                                      rr.blockage if rr.blocked else None, stop_region_size=cfg.stop_region_size,
-                                     clear_side_colliders=cfg.mitigator_clear_side_colliders, cache=cache))
+                                     clear_side_colliders=cfg.mitigator_clear_side_colliders, cache=cache,
+                                     can_stop=can_stop))
         if not cfg.mitigator_augmentation:  # RQ4 ablation: plain IDM behind the nearest actor in the corridor
             leaders = tuple(lead for lead in leaders if lead.reason == "corridor" and lead.kind != "static")
         return leaders
@@ -139,6 +155,16 @@ class HazardMitigator:
         return predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, np.full(wps.shape[0], speed),
                                     ego.length, cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp,
                                     cfg.max_steer, -cfg.ref_max_brake, cfg.ref_max_accel)
+
+    @staticmethod
+    def _own(ego: EgoState, track: tuple[np.ndarray, ...]) -> Boxes:
+        """The ego's own box (not enlarged, plus ``_SWEPT_MARGIN`` around it) along a `_track` prediction:
+        the collider response compares candidates by it (enlarged boxes of a crossing car and of the ego meet
+        for every candidate alike)."""
+        ex, ey, eth, ev = track
+        m = _SWEPT_MARGIN
+        return Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m),
+                           ev)
 
     def _enlarged(self, ego: EgoState, track: tuple[np.ndarray, ...]) -> Boxes:
         """The ego's enlarged boxes (paper's enlargement schedule) along a `_track` prediction."""
@@ -193,9 +219,14 @@ class HazardMitigator:
         return tuple(out), tuple(swept)
 
     def plan(self, frame: Frame, monitor: MonitorResult,
-             observed: tuple[float, float] | None = None) -> MitigatorPlan:
+             observed: tuple[float, float] | None = None, held: tuple[int | str, ...] = (),
+             stopped: bool = False) -> MitigatorPlan:
         """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4); ``observed``: see
-        `speed`."""
+        `speed`; ``held``: colliders of the last frames the monitor does not predict this frame
+        (`KernelConfig.collider_hold`, kept by the kernel), answered as if predicted (a flickering prediction
+        must not release the brake); ``stopped``: the collider response dispatched a stop within the last
+        collider_hold − 1 frames, so a frame on which no answered collider is left to evaluate (perception
+        dropped it) keeps the stop (docs/mitigator.md, F-c.R3)."""
         cfg = self.config
         ego = frame.ego
         rr = reroute(ego, frame.nav_point, frame.scene, cfg, inflation=cfg.obstacle_inflation,
@@ -203,57 +234,125 @@ class HazardMitigator:
                      search=cfg.mitigator_rerouting)  # False: RQ4 ablation, the Bézier reference, no A*
         speed_limit = frame.scene.speed_limit if math.isfinite(frame.scene.speed_limit) else 0.0
         v = ego.speed if math.isfinite(ego.speed) and ego.speed >= 0.0 else 0.0
+        present = set(monitor.actor_ids)
+        colliders = monitor.colliders + tuple(i for i in held if i not in monitor.colliders and i in present)
         cache: dict[str, Any] = {}  # one path frame and projection for both leader searches of this plan
-        leaders = self._leaders(frame, rr, monitor, monitor.colliders, cache)
+        leaders = self._leaders(frame, rr, monitor, colliders, cache, v)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
             moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent)
-            extra = tuple(i for i in moving if i not in monitor.colliders)
+            extra = tuple(i for i in moving if i not in colliders)
             if extra or swept:
-                leaders = self._leaders(frame, rr, monitor, monitor.colliders + extra, cache) + swept
+                colliders = colliders + extra
+                leaders = self._leaders(frame, rr, monitor, colliders, cache, v) + swept
                 speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
-        if cfg.collider_response and speed > 0.0:
-            answer = self.collider_response(frame, rr.waypoints, monitor, leaders, speed)
-            if answer is not None:
-                speed, binding = 0.0, answer
+        if cfg.collider_response:
+            answered = self._answered(monitor, leaders, colliders)
+            if answered:
+                cap = min(cfg.max_speed, env if env is not None else math.inf)
+                answer = self.collider_response(frame, rr.waypoints, monitor, leaders, answered, speed,
+                                                min(v, cap), min(max(v, speed_limit), cap))
+                if answer is not None:
+                    speed, binding = answer
+            elif stopped and speed > 0.0:
+                speed, binding = 0.0, "response:stop-held"
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)
 
     def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
-                          leaders: tuple[Leader, ...], speed: float) -> str | None:
+                          leaders: tuple[Leader, ...], colliders: tuple[int | str, ...], speed: float,
+                          hold: float, proceed: float) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
-        a predicted collider the IDM does not brake for, an oncoming one (`Leader.oncoming`) or one that is
+        the predicted colliders the IDM does not brake for: an oncoming one (`Leader.oncoming`), one that is
         not a longitudinal leader (`Leader.along` False: a crossing car or pedestrian not yet in the
-        corridor). Colliders that are no leader at all stay unanswered: `find_leaders` dropped them on
-        purpose (a static one beside the reroute; with `mitigator_clear_side_colliders` a crossing car
-        already at the ego's side, which driving on clears, as braking would hold the ego in its way; a
-        follower cut off by the ADS's lane change). Two candidates, both inside every leader's braking envelope (the
-        planned speed is, and a stop is): the plan, and braking to a stop. Each is predicted along the
-        mitigator's path with the ego tracking prediction (`predict_ego_tracking`, as in `path_colliders`)
-        against the monitor's predicted boxes of these colliders; the stop is chosen when its first
-        predicted contact comes later than the plan's (or it has none while the plan has one). Returns the
-        binding string for the stop ("response:<id>"), or None to keep the plan."""
+        corridor), and a moving collider `find_leaders` dropped (a crossing car at the ego's side or whose
+        band the ego can no longer stop before, `leaders._at_side`; a follower cut off by the ADS's lane
+        change). Static colliders beside the reroute stay unanswered (the rerouting avoids them).
+
+        Up to four candidates, each inside the braking envelope of every leader of the path (so G0 holds
+        for them): the plan (``speed``), braking to a stop (0), holding the current speed (``hold``) and
+        proceeding at the speed limit (``proceed``); hold and proceed are capped by ``max_speed`` and the
+        least envelope, taken only when they exceed the plan, and only when no answered collider is
+        oncoming. Each is predicted along the mitigator's path with the ego tracking prediction
+        (`predict_ego_tracking`, as in `path_colliders`) against the monitor's predicted boxes of these
+        colliders, twice: with the ego's enlarged boxes (`_enlarged`, as the monitor) and with its own box
+        plus a margin (`_own`: enlarged boxes of a crossing car and the ego meet for every candidate alike);
+        hold and proceed also against every other moving actor except a follower in the ego's lane (they
+        do not slow for them). The candidate with the latest first contact of the enlarged boxes, then of
+        the own box (none counts as after the horizon), then the fewest own-box contact frames, is
+        dispatched; ties keep the plan, then the stop, the hold, the proceed, except that when the stop
+        scores worse than the plan (the escape is forward) a tie goes to the fastest, and with an oncoming
+        collider to the stop (creeping towards it gains nothing). Returns (speed,
+        "response:<candidate>:<ids>"), or None to keep the plan."""
         cfg = self.config
-        by_id = {lead.id: lead for lead in leaders if lead.reason == "collider"}
-        ids = [c for c in monitor.colliders if c in by_id and (by_id[c].oncoming or not by_id[c].along)]
+        by_id = {lead.id: lead for lead in leaders}
+        index = {a: j for j, a in enumerate(monitor.actor_ids)}
+        ids = self._answered(monitor, leaders, colliders)
         if not ids:
             return None
-        index = {a: j for j, a in enumerate(monitor.actor_ids)}
-        rows = np.array([index[c] for c in ids if c in index], dtype=np.intp)
-        if not rows.shape[0]:
-            return None
+        rows = np.array([index[c] for c in ids], dtype=np.intp)
         ego = frame.ego
         wps = self._check_points(waypoints)
         ab = monitor.actors
-        first: list[int] = []
-        for candidate in (speed, 0.0):
-            eb = self._enlarged(ego, self._track(ego, wps, candidate))
-            hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
-                              ab.s[rows], np.broadcast_to(ab.hl, ab.x.shape)[rows],
-                              np.broadcast_to(ab.hw, ab.x.shape)[rows]).any(axis=0)
-            first.append(int(np.argmax(hit)) if hit.any() else cfg.horizon + 1)
-        plan_first, stop_first = first
-        if stop_first > plan_first:
-            return "response:" + ",".join(str(i) for i in ids)
-        return None
+        hl, hw = np.broadcast_to(ab.hl, ab.x.shape), np.broadcast_to(ab.hw, ab.x.shape)
+        # hold and proceed only away from oncoming colliders: driving on towards a car that comes head-on
+        # is no escape the constant-control prediction can vouch for
+        forward = not any(by_id[c].oncoming for c in ids if c in by_id)
+        candidates = [(speed, "plan"), (0.0, "stop")]
+        if forward:
+            candidates += [(c, label) for c, label in ((hold, "hold"), (proceed, "proceed")) if c > speed]
+        never = cfg.horizon + 1
+        scored: list[tuple[tuple[int, int, int], float, str]] = []
+        for cmd, label in candidates:
+            track = self._track(ego, wps, cmd)
+            first: list[int] = []
+            for eb in (self._enlarged(ego, track), self._own(ego, track)):
+                hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
+                                  ab.s[rows], hl[rows], hw[rows]).any(axis=0)
+                if label in ("hold", "proceed"):
+                    hit = hit | self._other_contacts(ego, eb, monitor, rows)
+                first.append(int(np.argmax(hit)) if hit.any() else never)
+            scored.append(((first[0], first[1], -int(hit.sum())), cmd, label))
+        top = max(score for score, _, _ in scored)
+        tied = [entry for entry in scored if entry[0] == top]
+        # stopping predicted worse than the plan: the escape is forward, so a tie goes to the faster
+        # candidate; with an oncoming collider a tie goes to the stop (creeping towards it gains nothing)
+        ahead = forward and scored[1][0] < scored[0][0]
+        if ahead:
+            best = max(tied, key=lambda entry: entry[1])
+        elif not forward:
+            best = min(tied, key=lambda entry: entry[1])
+        else:
+            best = tied[0]
+        if best[2] == "plan":
+            return None
+        return best[1], f"response:{best[2]}:" + ",".join(str(i) for i in ids)
+
+    @staticmethod
+    def _answered(monitor: MonitorResult, leaders: tuple[Leader, ...],
+                  colliders: tuple[int | str, ...]) -> tuple[int | str, ...]:
+        """The colliders `collider_response` answers (see there), among those present in this frame."""
+        by_id = {lead.id: lead for lead in leaders}
+        index = {a: j for j, a in enumerate(monitor.actor_ids)}
+        static = KIND_CODES["static"]
+        return tuple(c for c in colliders if c in index and (
+            (c in by_id and by_id[c].reason == "collider" and (by_id[c].oncoming or not by_id[c].along))
+            or (c not in by_id and int(monitor.actor_kinds[index[c]]) != static)))
+
+    @staticmethod
+    def _other_contacts(ego: EgoState, eb: Boxes, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
+        """Per predicted frame, whether the ego boxes ``eb`` meet a moving actor whose row is not in
+        ``answered``, other than a follower in the ego's lane."""
+        ab = monitor.actors
+        hl, hw = np.broadcast_to(ab.hl, ab.x.shape), np.broadcast_to(ab.hw, ab.x.shape)
+        c, s = math.cos(ego.heading), math.sin(ego.heading)
+        ax, ay = ab.x[:, 0] - ego.x, ab.y[:, 0] - ego.y
+        follower = (ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width)
+        keep = ~follower & (monitor.actor_kinds != KIND_CODES["static"])
+        keep[answered] = False
+        r = np.flatnonzero(keep)
+        if not r.shape[0]:
+            return np.zeros(eb.x.shape[0], dtype=bool)
+        return np.asarray(obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[r], ab.y[r], ab.c[r], ab.s[r],
+                                      hl[r], hw[r]).any(axis=0))

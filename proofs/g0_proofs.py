@@ -344,7 +344,9 @@ G0_STATEMENT = ("Composed safety: for every ADS command sequence, every leader b
 
 G0_NOT_COVERED = [
     "Not covered: lateral and crossing actors (G0 is longitudinal, along the dispatched path; the monitor's "
-    "collision flags and the rerouting handle the rest, F-b).",
+    "collision flags, the rerouting and the collider response handle the rest, F-b; a crossing car at the "
+    "ego's side or whose band the ego can no longer stop before is no leader of the mitigator's path, "
+    "docs/mitigator.md 'Collider response').",
     "Not covered: a leader that becomes tracked already outside J (a cut-in, a path change, a late "
     "detection): the kernel records Φ_safe at every takeover and hand-back (record['phi_safe']) so the "
     "premise can be checked in the field, but cannot restore it.",
@@ -371,7 +373,8 @@ def _assumptions(cfg: KernelConfig) -> list[str]:
         "Leaders: any behaviour braking at most B_lead (checked at run time by the leader_braking monitor).",
         "The ADS's command is the largest speed of its trajectory (dispatch.ads_command); the mitigator's "
         "plan commands at most the envelope of every leader of its path (F-c.envelope-idm; the collider "
-        "response of issue 15 can only replace that command by 0, tests/test_collider_response.py).",
+        "response of issue 15 replaces that command by 0 or by a hold or proceed capped by the least envelope, "
+        "tests/test_collider_response.py).",
         *G0_NOT_COVERED,
     ]
 

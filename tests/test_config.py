@@ -50,7 +50,8 @@ ROAD_READY = {"composed_safety": (True, False), "stop_lines": (True, False), "ye
               "grid_cell": (0.5, 1.0), "road_boundary_inflation": (1.2, None), "obstacle_inflation": (1.3, None),
               "mitigator_path_colliders": (True, False), "mitigator_clear_side_colliders": (True, False),
               "astar_right_weight": (2.0, 0.0), "reroute_clearance_cap": (True, False),
-              "recovery_strict": (True, False), "collider_response": (True, False)}
+              "recovery_strict": (True, False), "collider_response": (True, False),
+              "collider_hold": (4, 1)}
 
 
 def test_paper_preset_is_the_paper_and_the_default_is_road_ready() -> None:

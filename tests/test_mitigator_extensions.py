@@ -4,6 +4,8 @@ and swept static leaders (`HazardMitigator.path_colliders`), the A* right-side w
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -112,12 +114,32 @@ def test_swept_leader_at_gap_zero_when_only_the_margin_touches_and_none_when_alr
 
 # ---------------------------------------------------- crossing colliders at the ego's side (issue 6)
 
-def _leader_ids(actor: Actor, *, clear: bool) -> list[object]:
+def _leader_ids(actor: Actor, *, clear: bool, can_stop: Any = None) -> list[object]:
     from argus_kernel.leaders import find_leaders
     ego = EgoState(0.0, 0.0, 0.0, 1.0)
     path = np.array([[float(x), 0.0] for x in range(0, 30)])
     return [lead.id for lead in find_leaders(ego, path, (actor,), (actor.id,), (), (), None, stop_region_size=3.0,
-                                             clear_side_colliders=clear)]
+                                             clear_side_colliders=clear, can_stop=can_stop)]
+
+
+def test_Fc_R2_a_crossing_collider_the_ego_can_no_longer_stop_before_is_answered_not_led() -> None:
+    """Issue 15 (`leaders._at_side` with ``can_stop``, passed by the mitigator with collider_response): a
+    car crossing 7.05 − 2.45 = 4.6 m ahead is a leader while the ego can still stop before its band, and
+    is left to the collider response once it cannot; a head-on car is never dropped for that reason (it
+    closes whether the ego stops or not)."""
+    ahead = Actor("crosser", ActorKind.VEHICLE, 8.0, 6.0, -np.pi / 2, 9.0, 4.6, 1.9)
+    head_on = Actor("oncoming", ActorKind.VEHICLE, 12.0, 0.5, np.pi, 9.0, 4.6, 1.9)
+    seen: list[float] = []
+
+    def cannot(gap: float) -> bool:
+        seen.append(gap)
+        return False
+
+    assert _leader_ids(ahead, clear=True, can_stop=lambda gap: True) == ["crosser"]
+    assert _leader_ids(ahead, clear=True, can_stop=cannot) == []
+    assert seen and abs(seen[0] - (8.0 - 0.95 - 2.45)) < 1e-9  # the net gap to the band's near edge
+    assert _leader_ids(ahead, clear=False, can_stop=cannot) == ["crosser"]  # only with clear_side_colliders
+    assert _leader_ids(head_on, clear=True, can_stop=cannot) == ["oncoming"]
 
 
 def test_a_crossing_collider_at_the_ego_side_is_not_a_leader_with_clear_side_colliders() -> None:

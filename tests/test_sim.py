@@ -192,6 +192,19 @@ def test_brake_and_drive_on_counterfactuals_tell_a_lost_state_from_an_escapable_
     assert not brake_avoidable(lost) and not drive_on_avoidable(lost)
 
 
+def test_stand_counterfactual_catches_a_stopped_ego_hit_where_it_stands(tmp_path: Path) -> None:
+    """A car coming the wrong way down the ego's lane at 10 m/s, 50 m ahead: braking avoids contact for the
+    3-s window, yet the stopped ego is hit about 4 s later where it stands (`stand_avoidable`, 10 s), and
+    driving on meets it sooner. The 3-s reading calls this state escapable by braking; it is not."""
+    from argus_kernel.sim.runner import brake_avoidable, drive_on_avoidable, stand_avoidable
+    wrong_way = ('[[actors]]\nid = "ghost"\nkind = "vehicle"\nbehaviour = "path"\n'
+                 'path_sd = [[60.0, 1.75], [0.0, 1.75]]\nspeed = 10.0\naccel = 50.0\ntrigger = { time = 0.0 }\n')
+    w = _scenario(BASE + wrong_way, tmp_path).build()
+    assert brake_avoidable(w) and not stand_avoidable(w) and not drive_on_avoidable(w)
+    clear = _scenario(BASE, tmp_path, "clear.toml").build()
+    assert brake_avoidable(clear) and stand_avoidable(clear)
+
+
 # --- determinism and the closed loop ----------------------------------------------------------------------
 
 def _strip(result: dict[str, Any]) -> str:

@@ -29,9 +29,11 @@ def viol(kind: str, frame: int = 100, *, dt: float = 0.05, controller: str = "AD
 
 
 def tko(start: int, *, necessary: bool = True, in_phi_safe: bool | None = True,
-        end: int | None = None, brake: bool | None = True, drive: bool | None = True) -> dict[str, Any]:
+        end: int | None = None, brake: bool | None = True, drive: bool | None = True,
+        stand: bool | None = None) -> dict[str, Any]:
     return {"start": start, "end": end, "trigger": ["collision"], "in_phi_safe": in_phi_safe,
-            "brake_avoidable": brake, "drive_avoidable": drive, "necessary": necessary, "counterfactual": None}
+            "brake_avoidable": brake, "stand_avoidable": brake if stand is None else stand,
+            "drive_avoidable": drive, "necessary": necessary, "counterfactual": None}
 
 
 def run(*, scenario: str = "s1", skill: str = "Merge", ads: str = "A", kernel: bool = True,
@@ -280,6 +282,15 @@ def test_mitigator_collisions_split_by_phi_safe() -> None:
              violations=[viol("collision_vehicle", 30, controller="MITIGATOR", other="lead")])
     mc = summarise([r1, r2, r3, r4, r5])["mitigator_collisions"]
     assert (mc["count_in_phi_safe_not_doomed"], mc["count_in_phi_safe_not_doomed_ablated"]) == (2, 1)
+    # braking avoids contact for 3 s but the stopped ego is hit where it stands, and driving on fails: lost
+    # by the stand-still counterfactual, not by the 3-s reading (reported next to it)
+    r6 = run(scenario="s6", takeovers=[tko(10, brake=True, stand=False, drive=False)],
+             violations=[viol("collision_vehicle", 30, controller="MITIGATOR", other="drifter")])
+    mc = summarise([r1, r2, r3, r4, r6])["mitigator_collisions"]
+    assert (mc["count_in_phi_safe_doomed"], mc["count_in_phi_safe_not_doomed"]) == (2, 2)
+    assert mc["count_in_phi_safe_not_doomed_3s"] == 3
+    assert "With the 3-s braking window instead of braking and standing for 10 s (the earlier reading): 3." in \
+        markdown(summarise([r1, r2, r3, r4, r6]))
 
 
 def test_ablated_variants_are_the_simulate_ablations() -> None:

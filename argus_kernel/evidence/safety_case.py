@@ -57,9 +57,10 @@ LIMITATIONS: tuple[str, ...] = (
     "No road-departure hazard: the monitor does not flag a trajectory leaving the road; the closed loop shows "
     "road-edge collisions of a noisy planner that no claim covers.",
     "Lateral and crossing conflicts (a car crossing with priority, a pedestrian stepping in from the side) are "
-    "outside F-c. The closed-loop evaluation lists every mitigator collision with its cause and with two exact "
-    "counterfactuals from the takeover state (full braking, driving on); a state neither escapes is reported "
-    "as lost at the takeover, and steering escapes are not searched.",
+    "outside F-c; the collider response (F-c.R1–R3) answers them by prediction, without a proof. The closed-loop "
+    "evaluation lists every mitigator collision with its cause and with exact counterfactuals from the takeover "
+    "state (full braking for 3 s, braking and standing for 10 s, driving on); a state from which neither "
+    "standing nor driving on escapes is reported as lost at the takeover, and steering escapes are not searched.",
     "In the paper preset the return to the ADS after R clean frames uses the paper's C^t ≤ C^{t−1} rule, "
     "which does not flag a collision the ADS trajectory keeps predicting at a constant time ahead, and no "
     "check that the ADS path is clear of static obstacles; KernelConfig.recovery_strict adds both (the "
@@ -112,6 +113,10 @@ ROOT = Node("G-top", "Goal", "While ADS + Argus drive, the state stays in Φ_saf
                      "F-c.static-leader-stall"),
                 _sol("Sn-c5", "Closed loop: no mitigator collision with F-c's premise holding.",
                      artifact="closed_loop"),
+                _sol("Sn-c6", "Collider response F-c.R1–R3 (tests named Fc_R1–Fc_R3): every candidate it "
+                     "dispatches is inside every leader's envelope (checked on every mitigator frame of a closed "
+                     "loop); closed loops where the stop, the proceed and the collider hold each avoid a "
+                     "collision the plan alone has.", "F-c"),
             )),
         )),
         Node("G-d", "Goal", "(d) When a takeover is necessary, control switches within the same frame.",

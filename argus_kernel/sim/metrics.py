@@ -392,6 +392,7 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
                           "other": v.get("other"), "detail": v.get("detail", ""),
                           "takeover_start": None if tk is None else tk["start"], "in_phi_safe": phi,
                           "brake_avoidable": None if tk is None else tk.get("brake_avoidable"),
+                          "stand_avoidable": None if tk is None else tk.get("stand_avoidable"),
                           "drive_avoidable": None if tk is None else tk.get("drive_avoidable"),
                           "fc": v.get("fc")})
     items.sort(key=lambda d: (str(d["scenario"]), str(d["ads"]), _perception_key(d["perception"]),
@@ -407,6 +408,8 @@ def _mitigator_collisions(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "count_in_phi_safe_not_doomed_ablated": sum(1 for d in items if d["in_phi_safe"] is True
                                                         and not _doomed(d) and d["variant"] in ABLATED_VARIANTS),
             "count_in_phi_safe_doomed": sum(1 for d in items if d["in_phi_safe"] is True and _doomed(d)),
+            "count_in_phi_safe_not_doomed_3s": sum(1 for d in items if d["in_phi_safe"] is True
+                                                   and not _doomed_3s(d) and d["variant"] not in ABLATED_VARIANTS),
             "count_fc_premise": sum(1 for d in items if _premise(d)),
             "count_fc_premise_without_augmentation": sum(1 for d in items if _premise(d)
                                                          and d["variant"] in _NO_AUGMENTATION)}
@@ -464,8 +467,17 @@ ABLATED_VARIANTS = ("idm-only", "no-rerouting", "no-augmentation")
 
 
 def _doomed(d: Mapping[str, Any]) -> bool:
-    """Neither full braking nor driving on from the takeover state avoids every contact (both exact
-    counterfactuals recorded at the takeover, `argus_kernel.sim.runner`): the state was already lost."""
+    """Neither braking to a stop and standing nor driving on from the takeover state avoids every contact
+    (exact counterfactuals recorded at the takeover, `argus_kernel.sim.runner`: ``stand_avoidable`` over
+    10 s, ``drive_avoidable`` over 3 s): the state was already lost for a controller that only brakes or
+    accelerates. Runs recorded before the stand-still counterfactual fall back on ``brake_avoidable``."""
+    stand = d.get("stand_avoidable", d.get("brake_avoidable"))
+    return stand is False and d.get("drive_avoidable") is False
+
+
+def _doomed_3s(d: Mapping[str, Any]) -> bool:
+    """`_doomed` with the 3-s braking window (``brake_avoidable``) instead of braking and standing: the
+    earlier, weaker reading, reported next to it."""
     return d.get("brake_avoidable") is False and d.get("drive_avoidable") is False
 
 
@@ -689,15 +701,19 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 + "). All mitigator collisions: "
                 f"{mc['count']} (after a takeover inside Φ_safe: {mc['count_in_phi_safe']}, of which from a lost "
                 f"state: {mc.get('count_in_phi_safe_doomed', 0)}; outside Φ_safe: {mc['count_outside_phi_safe']}; "
-                f"unknown: {mc['count_unknown']}).",
+                f"unknown: {mc['count_unknown']}). With the 3-s braking window instead of braking and standing "
+                f"for 10 s (the earlier reading): {mc.get('count_in_phi_safe_not_doomed_3s', 0)}.",
                 "",
                 "\"In Φ_safe\" is F-c's set, checked at the takeover frame against the mitigator's leaders "
                 "(`argus_kernel.envelope.phi_safe`). It bounds longitudinal gaps to leaders only, so every takeover "
-                "also records two exact counterfactuals on a copy of the world: \"Brake\" (full braking straight "
-                "ahead avoids every contact for 3 s) and \"Drive\" (driving on along the route at full "
-                "acceleration does). When both say no, the state was already lost at the takeover (\"lost\": an "
-                "inevitable collision as far as these two manoeuvres tell; steering escapes are not searched), and "
-                "no controller that only brakes or accelerates could have avoided the contact. F-c's premise "
+                "also records exact counterfactuals on a copy of the world: \"Brake\" (full braking straight "
+                "ahead avoids every contact for 3 s), \"Stand\" (braking to a stop and standing there avoids every "
+                "contact for 10 s: a 3-s window calls braking safe for an ego that stops and is hit where it "
+                "stands) and \"Drive\" (driving on along the route at full acceleration avoids every contact "
+                "for 3 s). When Stand and Drive both say no, the state was already lost at the takeover "
+                "(\"lost\": an inevitable collision as far as these manoeuvres tell; steering and reversing "
+                "escapes are not searched), and no controller that only brakes or accelerates could have avoided "
+                "the contact. F-c's premise "
                 "(\"F-c\" column) asks more: the actor hit was a leader at the takeover (ahead in the ego's lane, "
                 "same direction or static) and the ego was in Φ_safe with respect to it. Collisions with F-c's "
                 f"premise holding: **{mc.get('count_fc_premise', 0)}**, of which "
@@ -706,10 +722,11 @@ def markdown(summary: Mapping[str, Any]) -> str:
                 "what augmentation is for); any other would falsify F-c in closed loop.", ""]
         if mc["list"]:
             out += _table(["Scenario", "ADS", "Perception", "Variant", "Seed", "t (s)", "Kind", "Other",
-                           "In Φ_safe", "Brake", "Drive", "F-c", "Detail"],
+                           "In Φ_safe", "Brake", "Stand", "Drive", "F-c", "Detail"],
                           [[d["scenario"], d["ads"], _fmt(d["perception"], 0), d["variant"], _fmt(d["seed"], 0),
                             _fmt(d["t"], 2), d["kind"], _fmt(d["other"], 0), _fmt(d["in_phi_safe"], 0),
-                            _fmt(d.get("brake_avoidable"), 0), _fmt(d.get("drive_avoidable"), 0),
+                            _fmt(d.get("brake_avoidable"), 0), _fmt(d.get("stand_avoidable"), 0),
+                            _fmt(d.get("drive_avoidable"), 0),
                             _fc_cell(d.get("fc")), d["detail"]]
                            for d in mc["list"]])
             out.append("")

@@ -11,7 +11,8 @@ the takeover frame and left in control, commits a violation within 3 s (the simu
 this counterfactual is exact). At the takeover frame the ego state is checked against Φ_safe for every
 leader the mitigator found (`argus_kernel.envelope.phi_safe`, SPEC §5 F-a/F-c), and, because that set
 says nothing about crossing actors or road edges, the exact counterfactual "would full braking from here
-avoid every contact?" is recorded too (`brake_avoidable`).
+avoid every contact?" is recorded too (`brake_avoidable` for 3 s, `stand_avoidable` for 10 s of braking and
+standing still).
 
 After the kernel's step the stand-in is told which controller was dispatched (``ads.observe("ADS" |
 "MITIGATOR")``; bare runs: always "ADS"): the flawed planners ignore it, the adversarial ``surger`` uses it
@@ -41,7 +42,8 @@ from argus_kernel.sim.perception import Perception
 from argus_kernel.sim.scenario import Scenario
 from argus_kernel.sim.world import World
 
-__all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "brake_avoidable", "drive_on_avoidable", "run"]
+__all__ = ["EVAL_CONFIG", "NAV_AHEAD", "RunSpec", "brake_avoidable", "drive_on_avoidable", "run",
+           "stand_avoidable"]
 
 #: The kernel configuration of the evaluation: the road-ready default, nothing added (docs/evaluation.md
 #: "Configuration"; the options it once added are `KernelConfig()`'s since revision 2).
@@ -49,6 +51,7 @@ EVAL_CONFIG = KernelConfig()
 
 NAV_AHEAD = 30.0  # m along the route: the next route target given to the ADS and the kernel
 RULE_SECONDS = 3.0  # the paper's 3-second rule
+STAND_SECONDS = 10.0  # the stand-still counterfactual's window (`stand_avoidable`)
 TRACE_EVERY = 2  # frames between trace samples (10 Hz)
 
 
@@ -95,17 +98,24 @@ def _counterfactual(world: World, ads: StandIn) -> dict[str, Any] | None:
     return None
 
 
-def _avoids_contact(world: World, horizon_s: float,
-                    command: Callable[[World], tuple[np.ndarray, float]]) -> bool:
-    """Does the ego, commanded by ``command`` (waypoints, speed) every frame through the same controller
-    (one frame of latency), avoid every contact for ``horizon_s`` on a copy of ``world``? Everyone else
-    behaves as they would."""
+def _first_contact(world: World, horizon_s: float,
+                   command: Callable[[World], tuple[np.ndarray, float]]) -> float | None:
+    """Seconds until the first contact of the ego, commanded by ``command`` (waypoints, speed) every frame
+    through the same controller (one frame of latency), within ``horizon_s`` on a copy of ``world``, or
+    None. Everyone else behaves as they would."""
     w = copy.deepcopy(world)
-    n0 = len(w.violations)
+    n0, t0 = len(w.violations), w.t
     end = w.frame + round(horizon_s / w.dt)
     while w.done is None and w.frame < end:
         w.step(*command(w))
-    return not any(v.kind.startswith("collision") for v in w.violations[n0:])
+    hits = [v for v in w.violations[n0:] if v.kind.startswith("collision")]
+    return round(hits[0].t - t0, 6) if hits else None
+
+
+def _avoids_contact(world: World, horizon_s: float,
+                    command: Callable[[World], tuple[np.ndarray, float]]) -> bool:
+    """Does the ego, commanded by ``command``, avoid every contact for ``horizon_s`` (`_first_contact`)?"""
+    return _first_contact(world, horizon_s, command) is None
 
 
 def _drive_on(w: World) -> tuple[np.ndarray, float]:
@@ -113,17 +123,28 @@ def _drive_on(w: World) -> tuple[np.ndarray, float]:
     return np.column_stack([x, y]), w.speed_limit
 
 
+def _brake_straight(world: World) -> Callable[[World], tuple[np.ndarray, float]]:
+    c, s = math.cos(world.ego.heading), math.sin(world.ego.heading)
+
+    def brake_straight(w: World) -> tuple[np.ndarray, float]:
+        return np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)]), 0.0
+    return brake_straight
+
+
 def brake_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
     """Could full braking from this world state avoid every contact for ``horizon_s``? The exact
     counterfactual: the ego is commanded to stop straight ahead. False: a braking controller cannot keep
     this state safe (a crossing car that hits a stopped ego, a road edge too close). "Straight" is the
     heading at the start, held while the ego stops."""
-    c, s = math.cos(world.ego.heading), math.sin(world.ego.heading)
+    return _avoids_contact(world, horizon_s, _brake_straight(world))
 
-    def brake_straight(w: World) -> tuple[np.ndarray, float]:
-        return np.array([[w.ego.x + c * k, w.ego.y + s * k] for k in (2.0, 4.0, 6.0, 8.0)]), 0.0
 
-    return _avoids_contact(world, horizon_s, brake_straight)
+def stand_avoidable(world: World, horizon_s: float = STAND_SECONDS) -> bool:
+    """Could full braking and then standing still avoid every contact for ``horizon_s`` (10 s)? The
+    `brake_avoidable` counterfactual run longer: a 3-s window says "braking avoids contact" of an ego that
+    stops and is then hit where it stands, by a car that drifts into its lane or a crossing car. A
+    braking controller cannot avoid that contact."""
+    return _avoids_contact(world, horizon_s, _brake_straight(world))
 
 
 def drive_on_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
@@ -253,11 +274,14 @@ def run(spec: RunSpec) -> dict[str, Any]:
                 inside, outside = _in_phi_safe(decision.record, ego.speed, cfg)
                 cf = _counterfactual(world, ads)
                 snapshot = _snapshot(world)
+                # one braking counterfactual for both windows: `brake_avoidable` (3 s), `stand_avoidable`
+                brake_t = _first_contact(world, STAND_SECONDS, _brake_straight(world))
                 takeovers.append({"start": t, "end": None,
                                   "trigger": _triggers(decision.record["gate"], decision.record["input_errors"],
                                                      decision.record["flags"]),
                                   "in_phi_safe": inside, "outside_leaders": outside,
-                                  "brake_avoidable": brake_avoidable(world),
+                                  "brake_avoidable": brake_t is None or brake_t > RULE_SECONDS,
+                                  "stand_avoidable": brake_t is None,
                                   "drive_avoidable": drive_on_avoidable(world), "necessary": cf is not None,
                                   "counterfactual": cf})
             elif controller is Control.ADS and prev is Control.MITIGATOR:
