@@ -405,7 +405,8 @@ class KernelConfig:
         "or two frames and the IDM releases the brake); road-ready default (SPEC §7 revision 2); paper(): 1",
         doc="While the mitigator drives, an actor the monitor predicted as a collider within the last "
         "collider_hold frames (this one included) and still present is answered as a collider (leader and "
-        "collider response); 1: this frame's colliders only, the paper's mitigator.",
+        "collider response), and the collider response keeps the candidate it dispatched within that window "
+        "unless another is predicted clearly better; 1: this frame's colliders only, the paper's mitigator.",
     )
     mitigator_clear_side_colliders: bool = _param(
         True, unit="-", admissible="True | False",

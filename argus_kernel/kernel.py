@@ -268,7 +268,7 @@ class ArgusKernel:
         self._cmd_before: float | None = None  # the command dispatched two frames ago
         self._pose: tuple[float, float, float, float] | None = None  # last known good (x, y, heading, speed)
         self._seen: dict[int | str, int] = {}  # collider id → last frame the monitor predicted it (collider_hold)
-        self._stop_at: int | None = None  # the last frame the collider response dispatched a stop (collider_hold)
+        self._response: tuple[int, str] | None = None  # (frame, candidate) of the last collider response
         self._replay_deadline: dict[str, Any] | None = None  # replay: the logged deadline events, not the clock
         self._lock = threading.Lock()  # one kernel serves one vehicle: concurrent steps are serialised
         self.audit_ok = True  # False once an audit write failed (the log is then closed; decisions go on)
@@ -286,7 +286,7 @@ class ArgusKernel:
         self._cmd_before = None
         self._pose = None
         self._seen = {}
-        self._stop_at = None
+        self._response = None
         if self._log is not None:
             try:
                 self._log.mark_reset()
@@ -563,11 +563,14 @@ class ArgusKernel:
                 reasons.append("deadline: frame budget exceeded before the mitigator planned: stop trajectory")
             elif result is not None:
                 try:
-                    # F-c.R3: a response stop within the last collider_hold − 1 frames holds through a dropout
-                    stopped = self._stop_at is not None and 0 < frame.t - self._stop_at < cfg.collider_hold
-                    made = self.mitigator.plan(frame, result, _observed_bounds(assumptions), held, stopped)
-                    if made.binding.startswith("response:stop") and made.binding != "response:stop-held":
-                        self._stop_at = frame.t
+                    # F-c.R3: the response's candidate of the last collider_hold − 1 frames is kept unless
+                    # another is clearly better, and a stop holds through a perception dropout
+                    last = self._response
+                    committed = last[1] if last is not None and 0 < frame.t - last[0] < cfg.collider_hold else None
+                    made = self.mitigator.plan(frame, result, _observed_bounds(assumptions), held, committed)
+                    parts = made.binding.split(":")
+                    if parts[0] == "response" and parts[1] != "stop-held":
+                        self._response = (frame.t, parts[1])
                     if not made.trajectory.problems():
                         planned, plan_json, plan_leaders = made.trajectory, made.to_json(), made.leaders
                     else:

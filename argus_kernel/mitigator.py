@@ -46,6 +46,7 @@ __all__ = ["HazardMitigator", "MitigatorPlan"]
 _PATH_CHECK_SPEED = 3.0  # m/s: the least speed the path check assumes the ego will drive at
 _PATH_CHECK_POINTS = 16  # waypoints kept for the path check's tracking prediction
 _SWEPT_MARGIN = 0.15  # m around the ego's own box in the swept check against static obstacles
+_SWITCH_FRAMES = 3  # frames of later first contact it takes the collider response to leave a committed candidate
 _GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static", "blockage": "static",
              "stop_sign": "stop_sign", "red_light": "red_light"}
 
@@ -220,13 +221,15 @@ class HazardMitigator:
 
     def plan(self, frame: Frame, monitor: MonitorResult,
              observed: tuple[float, float] | None = None, held: tuple[int | str, ...] = (),
-             stopped: bool = False) -> MitigatorPlan:
+             committed: str | None = None) -> MitigatorPlan:
         """Reroute, augment the leaders, and compute the speed for this frame (SPEC §4); ``observed``: see
         `speed`; ``held``: colliders of the last frames the monitor does not predict this frame
         (`KernelConfig.collider_hold`, kept by the kernel), answered as if predicted (a flickering prediction
-        must not release the brake); ``stopped``: the collider response dispatched a stop within the last
-        collider_hold − 1 frames, so a frame on which no answered collider is left to evaluate (perception
-        dropped it) keeps the stop (docs/mitigator.md, F-c.R3)."""
+        must not release the brake); ``committed``: the candidate the collider response dispatched within
+        the last collider_hold − 1 frames ("stop", "hold", "proceed"; kept by the kernel): it is kept
+        unless another is predicted clearly better (`collider_response`), and a stop is kept on a frame on
+        which no answered collider is left to evaluate (perception dropped it) (docs/mitigator.md,
+        F-c.R3)."""
         cfg = self.config
         ego = frame.ego
         rr = reroute(ego, frame.nav_point, frame.scene, cfg, inflation=cfg.obstacle_inflation,
@@ -252,17 +255,17 @@ class HazardMitigator:
             if answered:
                 cap = min(cfg.max_speed, env if env is not None else math.inf)
                 answer = self.collider_response(frame, rr.waypoints, monitor, leaders, answered, speed,
-                                                min(v, cap), min(max(v, speed_limit), cap))
+                                                min(v, cap), min(max(v, speed_limit), cap), committed)
                 if answer is not None:
                     speed, binding = answer
-            elif stopped and speed > 0.0:
+            elif committed == "stop" and speed > 0.0:
                 speed, binding = 0.0, "response:stop-held"
         waypoints = rr.waypoints[1:] if rr.waypoints.shape[0] > 1 else rr.waypoints
         return MitigatorPlan(Trajectory(waypoints, speed), speed, idm_speed, env, binding, leaders, rr)
 
     def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
                           leaders: tuple[Leader, ...], colliders: tuple[int | str, ...], speed: float,
-                          hold: float, proceed: float) -> tuple[float, str] | None:
+                          hold: float, proceed: float, committed: str | None = None) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
         the predicted colliders the IDM does not brake for: an oncoming one (`Leader.oncoming`), one that is
         not a longitudinal leader (`Leader.along` False: a crossing car or pedestrian not yet in the
@@ -283,8 +286,11 @@ class HazardMitigator:
         the own box (none counts as after the horizon), then the fewest own-box contact frames, is
         dispatched; ties keep the plan, then the stop, the hold, the proceed, except that when the stop
         scores worse than the plan (the escape is forward) a tie goes to the fastest, and with an oncoming
-        collider to the stop (creeping towards it gains nothing). Returns (speed,
-        "response:<candidate>:<ids>"), or None to keep the plan."""
+        collider to the stop (creeping towards it gains nothing). A ``committed`` candidate (the one
+        dispatched on a recent frame) is kept unless the best one's first contact, of the enlarged or of the
+        own boxes, comes at least `_SWITCH_FRAMES` later than its own: alternating between a stop and a
+        proceed executes neither. Returns (speed, "response:<candidate>:<ids>"), or None to keep the
+        plan."""
         cfg = self.config
         by_id = {lead.id: lead for lead in leaders}
         index = {a: j for j, a in enumerate(monitor.actor_ids)}
@@ -325,6 +331,10 @@ class HazardMitigator:
             best = min(tied, key=lambda entry: entry[1])
         else:
             best = tied[0]
+        kept = next((entry for entry in scored if entry[2] == committed), None)
+        if kept is not None and not (best[0][0] >= kept[0][0] + _SWITCH_FRAMES
+                                     or best[0][1] >= kept[0][1] + _SWITCH_FRAMES):
+            best = kept
         if best[2] == "plan":
             return None
         return best[1], f"response:{best[2]}:" + ",".join(str(i) for i in ids)

@@ -140,3 +140,33 @@ def test_Fc_R3_collider_hold_is_bounded_and_forgets() -> None:
     k.reset()
     assert k._hold_colliders(21, ()) == ()
     assert ArgusKernel(KernelConfig().replace(collider_hold=1))._hold_colliders(0, ("a",)) == ()
+
+
+@pytest.mark.parametrize("hold", [4, 1])
+def test_Fc_R3_a_committed_response_is_not_abandoned_for_a_marginal_one(hold: int) -> None:
+    """The pulser reaches the fast crossing at 10.7 m/s; full braking avoids the crosser (the run's "Brake"
+    counterfactual). Perturbed perception makes the stop and the proceed trade places from frame to
+    frame: without commitment (collider_hold = 1) the response alternates, executes neither, and hits the
+    crosser at 12 m/s; with it (the default) it keeps the stop, and there is no collision."""
+    cfg = KernelConfig().replace(collider_hold=hold)
+    result: dict[str, Any] = runner.run(RunSpec(_scenario("giveway_crossing_fast_approach"), "pulser",
+                                                "perturbed", config=cfg))
+    hits = [v for v in result["violations"] if str(v["kind"]).startswith("collision")]
+    assert result["takeovers"] and result["takeovers"][0]["brake_avoidable"] is True
+    if hold > 1:
+        assert not hits, hits
+    else:
+        assert hits and hits[0]["controller"] == "MITIGATOR", result["violations"]
+
+
+def test_Fc_R3_commitment_rule_in_isolation() -> None:
+    """`collider_response` with ``committed``: the oncoming unit case answers with a stop; committed to a
+    stop it stays; a committed candidate that is not among this frame's candidates is no constraint."""
+    frame = _oncoming_frame()
+    cfg = KernelConfig()
+    result = HazardMonitor(cfg).evaluate(frame)
+    mit = HazardMitigator(cfg)
+    free = mit.plan(frame, result)
+    assert free.binding.startswith("response:stop")
+    assert mit.plan(frame, result, committed="stop").binding.startswith("response:stop")
+    assert mit.plan(frame, result, committed="proceed").binding.startswith("response:stop")  # no proceed here
