@@ -25,6 +25,7 @@ from argus_kernel.scene import (
     StopSignal,
     Trajectory,
 )
+from argus_kernel.version import __version__ as __version__
 
 __all__ = [
     "Actor",
@@ -48,5 +49,3 @@ __all__ = [
     "Trajectory",
     "idm_acceleration",
 ]
-
-__version__ = "0.1.0"

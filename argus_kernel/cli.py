@@ -13,10 +13,9 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["BENCHMARKS", "main"]
+from argus_kernel.benchmarks import BENCHMARKS  # the registry lives below the CLI and the evidence bundle
 
-#: The shipped benchmarks (modules of the `benchmarks` package), in `bench all` order.
-BENCHMARKS = ("gate", "monitor", "rerouting", "mitigator", "kernel", "switch", "hostile")
+__all__ = ["BENCHMARKS", "main"]
 
 
 def _progress(quiet: bool) -> Any:
@@ -128,7 +127,7 @@ def _bench(args: argparse.Namespace) -> int:
 def _replay(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from argus_kernel.audit import replay
+    from argus_kernel.replay import replay
 
     if not Path(args.log).is_file():
         raise CLIError(f"{args.log}: no such audit log")
@@ -195,7 +194,7 @@ def _evidence(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from argus_kernel import __version__
+    from argus_kernel.version import __version__
 
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
     parser.add_argument("--version", action="version", version=f"argus-kernel {__version__}")

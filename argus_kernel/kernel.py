@@ -36,6 +36,8 @@ import numpy as np
 
 from argus_kernel.assumptions import Observation, check
 from argus_kernel.audit import AuditLog
+from argus_kernel.columns import INPUT_COLUMNS
+from argus_kernel.columns import ActorColumn as Col
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.dispatch import (
@@ -88,7 +90,7 @@ def actor_table(frame: Frame) -> np.ndarray | None:
     check then reports why)."""
     try:
         return np.array([(a.x, a.y, a.heading, a.speed, a.length, a.width) for a in frame.scene.actors],
-                        dtype=np.float64).reshape(-1, 6)
+                        dtype=np.float64).reshape(-1, INPUT_COLUMNS)
     except Exception:  # fail-safe: hostile or malformed actors; `problems()` names them
         return None
 
@@ -116,7 +118,8 @@ def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
         arr = actor_table(frame) if table is None else table
         if arr is None or arr.shape[0] != len(acts):
             return False
-        if not (np.isfinite(arr).all() and (arr[:, 3] >= 0).all() and (arr[:, 4:] > 0).all()):
+        if not (np.isfinite(arr).all() and (arr[:, Col.SPEED] >= 0).all()
+                and (arr[:, Col.LENGTH:Col.WIDTH + 1] > 0).all()):
             return False
         if len({a.id for a in acts}) != len(acts):
             return False

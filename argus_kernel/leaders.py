@@ -212,9 +212,10 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
         # (`_extent_along` at rel + π/2, here vectorised with a 1e-9 allowance for rounding, so the screen
         # only drops actors the exact test below would put outside the corridor) leads nothing, unless it
         # is a collider
-        size = np.array([(a.length, a.width, a.heading) for a in actors])
-        rel_np = size[:, 2] - ph
-        across_np = 0.5 * (np.abs(np.sin(rel_np)) * size[:, 0] + np.abs(np.cos(rel_np)) * size[:, 1])
+        lengths = np.array([a.length for a in actors])
+        widths = np.array([a.width for a in actors])
+        rel_np = np.array([a.heading for a in actors]) - ph
+        across_np = 0.5 * (np.abs(np.sin(rel_np)) * lengths + np.abs(np.cos(rel_np)) * widths)
         maybe = (lat <= (across_np + half_w) * (1.0 + 1e-9) + 1e-9).tolist()
         s_l, lat_l, ph_l = s.tolist(), lat.tolist(), ph.tolist()
         nearest_vehicle: Leader | None = None

@@ -30,6 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from argus_kernel.columns import PREDICTION_COLUMNS
+from argus_kernel.columns import ActorColumn as Col
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import HazardFlags
 from argus_kernel.dynamics import reference_controls
@@ -205,10 +207,10 @@ class HazardMonitor:
             elif k == _STATIC:
                 speed = 0.0
             table.append((a.x, a.y, a.heading, speed, a.length, a.width, acc, steer))
-        rows = np.array(table, dtype=np.float64).reshape(n + 1, 8)
+        rows = np.array(table, dtype=np.float64).reshape(n + 1, PREDICTION_COLUMNS)
         self._next_prev = new_prev
-        x, y, th, v = predict_constant(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 6], rows[:, 7],
-                                       rows[:, 4], dt, H)
+        x, y, th, v = predict_constant(rows[:, Col.X], rows[:, Col.Y], rows[:, Col.HEADING], rows[:, Col.SPEED],
+                                       rows[:, Col.ACCEL], rows[:, Col.STEER], rows[:, Col.LENGTH], dt, H)
         if cfg.ego_prediction == "tracking" and ok:
             ex, ey, eth, ev = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, speeds, ego.length,
                                                    dt, H, cfg.pp_lookahead, cfg.speed_kp, cfg.max_steer,
@@ -218,7 +220,8 @@ class HazardMonitor:
         g = self._grow_ego
         ego_boxes = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
         grow = self._grow[kinds]
-        actor_boxes = Boxes.build(x[1:], y[1:], th[1:], rows[1:, 4:5] * grow, rows[1:, 5:6] * grow, v[1:])
+        actor_boxes = Boxes.build(x[1:], y[1:], th[1:], rows[1:, Col.LENGTH, None] * grow,
+                                  rows[1:, Col.WIDTH, None] * grow, v[1:])
         return ego_boxes, actor_boxes, controls, ids, kinds, notes
 
     def evaluate(self, frame: Frame) -> MonitorResult:

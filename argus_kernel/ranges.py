@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from argus_kernel.columns import ActorColumn as Col
+
 __all__ = ["LIMITS", "Limits", "count_errors", "range_errors"]
 
 
@@ -98,18 +100,21 @@ def range_errors(ego: object, waypoints: np.ndarray, speeds: np.ndarray, table: 
     if table is not None and table.shape[0]:
         with np.errstate(invalid="ignore"):
             top = np.abs(table).max(axis=0)  # one pass; NaN columns fall through to the exact checks
-        if (top[0] <= lim.coordinate and top[1] <= lim.coordinate and top[3] <= max_speed
-                and top[4] <= lim.size_max and top[5] <= lim.size_max):
+        if (top[Col.X] <= lim.coordinate and top[Col.Y] <= lim.coordinate and top[Col.SPEED] <= max_speed
+                and top[Col.LENGTH] <= lim.size_max and top[Col.WIDTH] <= lim.size_max):
             bad_xy = bad_v = bad_size = np.zeros(0, dtype=np.intp)
         else:
             with np.errstate(invalid="ignore"):
-                bad_xy = np.flatnonzero(np.nanmax(np.abs(table[:, :2]), axis=1, initial=0.0) > lim.coordinate)
-                bad_v = np.flatnonzero(table[:, 3] > max_speed)
-                bad_size = np.flatnonzero(np.nanmax(table[:, 4:6], axis=1, initial=0.0) > lim.size_max)
+                bad_xy = np.flatnonzero(np.nanmax(np.abs(table[:, Col.X:Col.Y + 1]), axis=1, initial=0.0)
+                                        > lim.coordinate)
+                bad_v = np.flatnonzero(table[:, Col.SPEED] > max_speed)
+                bad_size = np.flatnonzero(np.nanmax(table[:, Col.LENGTH:Col.WIDTH + 1], axis=1, initial=0.0)
+                                          > lim.size_max)
         for j in bad_xy.tolist()[:8]:
             out.append(f"frame.scene.actors[{j}]: coordinates beyond {lim.coordinate:g} m are absurd")
         for j in bad_v.tolist()[:8]:
-            out.append(f"frame.scene.actors[{j}].speed: above v_max = {max_speed:g} m/s, got {float(table[j, 3])!r}")
+            out.append(f"frame.scene.actors[{j}].speed: above v_max = {max_speed:g} m/s, "
+                       f"got {float(table[j, Col.SPEED])!r}")
         for j in bad_size.tolist()[:8]:
             out.append(f"frame.scene.actors[{j}]: length or width above {lim.size_max:g} m")
     k = waypoints.shape[0] if waypoints.ndim == 2 else 0

@@ -1,6 +1,7 @@
 """Shipped benchmarks (`argus-kernel bench …`, or `python -m argus_kernel.benchmarks.<name>`).
 
-Each module has `run() -> dict` and `report(dict) -> str`; `main` is the shared command-line entry.
+Each module has `run() -> dict` and `report(dict) -> str`; `main` is the shared command-line entry;
+`BENCHMARKS` is the registry the command line and the evidence bundle both read (from here, below both).
 """
 
 from __future__ import annotations
@@ -9,6 +10,11 @@ import json
 import sys
 from collections.abc import Callable
 from typing import Any
+
+__all__ = ["BENCHMARKS", "main"]
+
+#: The shipped benchmarks (modules of this package), in `bench all` order.
+BENCHMARKS: tuple[str, ...] = ("gate", "monitor", "rerouting", "mitigator", "kernel", "switch", "hostile")
 
 
 def main(run: Callable[[], dict[str, Any]], report: Callable[[dict[str, Any]], str],

@@ -15,7 +15,7 @@ How (see docs/proofs.md):
   concrete lists of M cells) and *symbolic, unbounded* N, R ≥ 1 and 1 ≤ l ≤ M.
 * Deliberately wrong variants of the source (`MUTANTS`) go through the same translation; bounded model
   checking from the initial state gives each a concrete counterexample trace, which is replayed on the
-  compiled mutant and judged by the independent reference `properties.gate_reference`.
+  compiled mutant and judged by the independent reference `proofs.gate_reference`.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from typing import Any
 
 import z3
 from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.gate_reference import ReferenceGate, trace_violations
 from argus_kernel.proofs.translate import method_source, translate
-from argus_kernel.properties.gate_reference import ReferenceGate, trace_violations
 
 from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags

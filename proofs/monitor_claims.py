@@ -56,7 +56,7 @@ _ASSUMPTIONS_EXACT = [
 
 
 def _replay_counterexample() -> dict[str, Any]:
-    from argus_kernel.properties.monitor_props import ExactActor, ExactScene, run_exact_scene
+    from argus_kernel.proofs.exact_scenes import ExactActor, ExactScene, run_exact_scene
 
     sc = COUNTEREXAMPLE_SCENE
     scene = ExactScene(sc["ego_speed"], sc["ego_heading"],
@@ -75,7 +75,7 @@ def _replay_counterexample() -> dict[str, Any]:
 
 
 def _sample_prediction(n_examples: int) -> dict[str, Any]:
-    from argus_kernel.properties.monitor_props import exact_scenes, run_exact_scene
+    from argus_kernel.proofs.exact_scenes import exact_scenes, run_exact_scene
     from hypothesis import HealthCheck, given, settings
 
     stats = {"examples": 0, "with_contacts": 0, "contacts": 0, "prediction_failures": 0,
@@ -241,7 +241,7 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
                  "t_p) and F-b.eventual (the flag is set by the contact frame unless the ego is already in "
                  "contact since t_p − 1). With the rule 'flag = C^t ≠ None' F-b holds as written (it is then "
                  "F-b.prediction)."],
-        artifacts=["argus_kernel/monitor.py", "properties/monitor_props.py", "proofs/monitor_claims.py"],
+        artifacts=["argus_kernel/monitor.py", "proofs/exact_scenes.py", "proofs/monitor_claims.py"],
     ))
 
     if progress:
@@ -263,7 +263,7 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
         status=status, expected="EVIDENCED", seconds=time.perf_counter() - t0,
         bound=f"{st['examples']} derandomised exact scenes here ({st['contacts']} contact frames); CI runs ≥ 2,000",
         assumptions=[*_ASSUMPTIONS_EXACT, "Tested, not proved: hypothesis scenes of 1–4 actors, 21 frames."],
-        method="hypothesis property properties.monitor_props (run_exact_scene)",
+        method="hypothesis property over proofs.exact_scenes (run_exact_scene; the suite properties.monitor_props)",
         counterexamples=sample["failures"],
         details=[f"examples {st['examples']}, with contacts {st['with_contacts']}, contact frames {st['contacts']}, "
                  f"prediction failures {st['prediction_failures']}, eventual-flag failures "
@@ -271,7 +271,7 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
                  f"{st['first_frame_failures']}",
                  f"wrong variant (vehicle (a, δ) never estimated): {wrong['prediction_failures']} prediction "
                  f"failures on {wrong['examples']} scenes — " + ("rejected" if caught else "NOT rejected")],
-        artifacts=["properties/monitor_props.py"],
+        artifacts=["proofs/exact_scenes.py", "properties/monitor_props.py"],
     ))
 
     if progress:

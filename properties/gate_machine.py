@@ -7,12 +7,12 @@ Use it in your own suite (it is what `tests/test_gate_properties.py` runs):
 
 Each run draws admissible (M, N, R, l), then interleaves steps with arbitrary flags and
 snapshot/restore round trips. After every step the gate's output, windows, counts and condition equal
-those of `properties.gate_reference.ReferenceGate`, and the trace so far violates none of G1–G6.
+those of `proofs.gate_reference.ReferenceGate`, and the trace so far violates none of G1–G6.
 """
 
 from __future__ import annotations
 
-from argus_kernel.properties.gate_reference import ReferenceGate, trace_violations
+from argus_kernel.proofs.gate_reference import ReferenceGate, trace_violations
 from argus_kernel.properties.strategies import gate_params, hazard_flags
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from argus_kernel import ArgusKernel
-from argus_kernel.audit import _chain, replay
+from argus_kernel.audit import _chain
+from argus_kernel.replay import replay
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 
 BOUNDS = (np.array([[-100.0, -5.25], [400.0, -5.25]]), np.array([[-100.0, 8.75], [400.0, 8.75]]))

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 from argus_kernel.properties.gate_reference import ReferenceGate
 
@@ -114,15 +111,6 @@ def test_gate_reset_and_repr() -> None:
     assert gate.control is MIT and "MITIGATOR" in repr(gate)
     gate.reset()
     assert gate.snapshot() == TakeoverGate(M=5, N=200, R=20, l=4).snapshot()
-
-
-def test_runtime_imports_only_stdlib_and_numpy() -> None:
-    code = (
-        "import sys, argus_kernel, argus_kernel.gate\n"
-        "bad = [m for m in ('z3', 'casadi', 'hypothesis', 'shapely', 'scipy') if m in sys.modules]\n"
-        "assert not bad, bad\n"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_G8_snapshot_fields_cover_every_state_slot() -> None:

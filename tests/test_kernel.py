@@ -20,8 +20,8 @@ from argus_kernel import (
     Scene,
     Trajectory,
 )
-from argus_kernel.audit import replay
 from argus_kernel.kernel import ArgusKernel
+from argus_kernel.replay import replay
 
 BOUNDS = (np.array([[-60.0, -5.25], [400.0, -5.25]]), np.array([[-60.0, 8.75], [400.0, 8.75]]))
 

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -164,13 +162,6 @@ def test_tracking_mode_follows_a_curved_plan() -> None:
     f = Frame(0, EGO, Trajectory(pts, 10.0), Scene(), NavPoint(0.0, 20.0, math.pi))
     r = HazardMonitor(cfg).evaluate(f)
     assert r.ego.y[-1] > 5.0 and np.all(np.isfinite(r.ego.x))
-
-
-def test_monitor_imports_only_numpy_at_run_time() -> None:
-    code = ("import sys, argus_kernel.monitor\n"
-            "bad = [m for m in ('z3', 'casadi', 'hypothesis', 'shapely', 'scipy') if m in sys.modules]\n"
-            "assert not bad, bad\n")
-    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_yellow_light_is_active_only_with_yellow_stop_decel_and_while_the_ego_can_stop() -> None:

@@ -30,3 +30,13 @@ def test_the_runtime_requires_numpy_alone() -> None:
     assert [r.split(">")[0].split("=")[0].strip() for r in required] == ["numpy"], required
     extras = set(metadata.metadata("argus-kernel").get_all("Provides-Extra") or [])
     assert {"verify", "sim", "evidence", "test", "all"} <= extras
+
+
+def test_the_version_is_written_once_per_file_and_agrees() -> None:
+    """`argus_kernel.version` (read by the package root, the CLI and the audit log's header) and
+    pyproject.toml carry the same version."""
+    from argus_kernel import __version__
+    from argus_kernel.version import __version__ as version
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    assert __version__ == version == project["version"]

@@ -4,8 +4,6 @@ and the hypothesis properties of `properties/rerouting_props.py` (collected from
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -410,8 +408,3 @@ def test_smooth_keeps_endpoints_and_reverts_into_free_cells() -> None:
     assert not np.array_equal(out, path)  # something was smoothed
 
 
-def test_rerouting_imports_only_numpy_at_run_time() -> None:
-    code = ("import sys, argus_kernel.rerouting\n"
-            "bad = [m for m in ('z3', 'casadi', 'hypothesis', 'shapely', 'scipy') if m in sys.modules]\n"
-            "assert not bad, bad\n")
-    subprocess.run([sys.executable, "-c", code], check=True)

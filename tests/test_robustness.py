@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from argus_kernel import ArgusKernel, InputError
-from argus_kernel.audit import replay
 from argus_kernel.control import Control
+from argus_kernel.replay import replay
 from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
 
 BOUNDS = (np.array([[-100.0, -5.25], [400.0, -5.25]]), np.array([[-100.0, 8.75], [400.0, 8.75]]))

@@ -282,7 +282,7 @@ def _run_sim(opts: EvidenceOptions, out: Path, say: Callable[[str], None]) -> tu
 def _run_bench(say: Callable[[str], None]) -> dict[str, Any]:
     import importlib
 
-    from argus_kernel.cli import BENCHMARKS
+    from argus_kernel.benchmarks import BENCHMARKS
 
     results: dict[str, Any] = {}
     for name in BENCHMARKS:

@@ -32,7 +32,7 @@ from typing import TypeAlias
 
 import numpy as np
 
-from argus_kernel.idm import idm_acceleration
+from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.scene import Trajectory
 from argus_kernel.sim.adversarial import ADVERSARIES, AdversarialADS
 from argus_kernel.sim.world import STOP_SPEED, World
@@ -187,7 +187,7 @@ class PlannerADS:
                     leaders.append((ds - 1.0, 0.0))
         # speed: IDM behind every leader, free road otherwise
         v0 = world.speed_limit
-        acc = 2.0 * (1.0 - (v / max(v0, 0.1)) ** 4)
+        acc = idm_free_acceleration(v, v0=max(v0, 0.1), a=2.0, delta=4.0)
         for gap, lv in leaders:
             acc = min(acc, idm_acceleration(v, max(gap, 0.05), v - lv, v0=max(v0, 0.1), s0=fl.standstill_gap,
                                             T=fl.headway, a=2.0, b=3.0, delta=4.0))

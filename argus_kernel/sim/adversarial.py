@@ -24,21 +24,30 @@ as it would) and then replaces the desired speed of the plan; the waypoints are 
 Everything is deterministic: the pulse pattern follows the world's frame index, the surge the observed
 controllers, and the only random numbers are those of a ``+noisy`` planner (seeded through `make_ads`).
 Runtime imports: numpy and the kernel's `Trajectory`; `argus_kernel.sim.ads` imports this module (not the
-other way round), so `PlannerADS` is a type-only import here.
+other way round): what an adversary needs of the planner it wraps is the `Planner` protocol, which
+`argus_kernel.sim.ads.PlannerADS` satisfies, so this module does not import `ads` even for types.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar, Protocol
 
 from argus_kernel.scene import Trajectory
 from argus_kernel.sim.world import World
 
-if TYPE_CHECKING:
-    from argus_kernel.sim.ads import Flaws, PlannerADS
+__all__ = ["ADVERSARIES", "AdversarialADS", "Planner", "Pulser", "Rammer", "Surger", "Tailgater"]
 
-__all__ = ["ADVERSARIES", "AdversarialADS", "Pulser", "Rammer", "Surger", "Tailgater"]
+
+class Planner(Protocol):
+    """The planner an adversary wraps (`argus_kernel.sim.ads.PlannerADS`): its `Flaws`, `observe`, `plan`."""
+
+    @property
+    def flaws(self) -> Any: ...
+
+    def observe(self, controller: str) -> None: ...
+
+    def plan(self, world: World) -> Trajectory: ...
 
 
 class AdversarialADS:
@@ -51,14 +60,15 @@ class AdversarialADS:
     #: changes to the default `Flaws` of the wrapped planner
     planner_flaws: ClassVar[Mapping[str, Any]] = {}
 
-    def __init__(self, name: str, planner: PlannerADS) -> None:
+    def __init__(self, name: str, planner: Planner) -> None:
         self.name = name
         self.planner = planner
         self.planned_speed: float | None = None
         self.attacking = False
 
     @property
-    def flaws(self) -> Flaws:
+    def flaws(self) -> Any:
+        """The wrapped planner's `argus_kernel.sim.ads.Flaws`."""
         return self.planner.flaws
 
     def observe(self, controller: str) -> None:
@@ -104,7 +114,7 @@ class Surger(AdversarialADS):
     FACTOR: ClassVar[float] = 1.3  # × the speed limit
     SECONDS: ClassVar[float] = 1.0
 
-    def __init__(self, name: str, planner: PlannerADS) -> None:
+    def __init__(self, name: str, planner: Planner) -> None:
         super().__init__(name, planner)
         self._last: str | None = None
         self._pending = False  # control came back; the surge starts with the next plan

@@ -16,14 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Polyline", "Road", "wrap"]
+__all__ = ["Polyline", "Road"]
 
 FloatArray = npt.NDArray[np.float64]
-
-
-def wrap(a: float) -> float:
-    """Angle wrapped to (−π, π]."""
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 class Polyline:

@@ -36,6 +36,7 @@ from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control
 from argus_kernel.envelope import phi_safe
 from argus_kernel.kernel import ArgusKernel
+from argus_kernel.prediction import wrap_angle
 from argus_kernel.scene import EgoState, Frame, NavPoint, Trajectory
 from argus_kernel.sim.ads import StandIn, make_ads
 from argus_kernel.sim.perception import Perception
@@ -196,8 +197,7 @@ def collision_cause(world: World, other: str | None) -> str:
     c, s = math.cos(ego.heading), math.sin(ego.heading)
     dx, dy = actor.state.x - ego.x, actor.state.y - ego.y
     along, across = dx * c + dy * s, -dx * s + dy * c
-    rel = math.degrees(math.atan2(math.sin(actor.state.heading - ego.heading),
-                                  math.cos(actor.state.heading - ego.heading)))
+    rel = math.degrees(wrap_angle(actor.state.heading - ego.heading))
     if actor.kind == "STATIC":
         return "static obstacle beside the rerouted path (side contact)" if abs(across) > 0.5 * ego.width else \
             "static obstacle ahead (rear-end into a static leader)"
@@ -221,7 +221,7 @@ def fc_premise(snapshot: tuple[Any, dict[str, Any]], other: str | None, cfg: Ker
     x, y, h, v, length, width = st
     c, s = math.cos(ego[2]), math.sin(ego[2])
     along, across = (x - ego[0]) * c + (y - ego[1]) * s, -(x - ego[0]) * s + (y - ego[1]) * c
-    rel = math.atan2(math.sin(h - ego[2]), math.cos(h - ego[2]))
+    rel = wrap_angle(h - ego[2])
     leader = along > 0.0 and abs(across) < 0.5 * (ego[5] + width) + 0.5 and (v < 0.1 or abs(rel) < math.pi / 3)
     gap = along - 0.5 * (ego[4] + length)
     inside = phi_safe(ego[3], gap, max(0.0, v * math.cos(rel)), dt=cfg.dt, b_ego=cfg.envelope_b_ego,

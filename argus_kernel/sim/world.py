@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from argus_kernel.geometry import obb_overlap, segments_meet_boxes
-from argus_kernel.idm import idm_acceleration
+from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.sim.road import Polyline, Road, RoutePlan
 from argus_kernel.sim.vehicle import ActuatorLimits, VehicleController, VehicleState, commanded_speed
 
@@ -266,7 +266,7 @@ class World:
             acc = idm_acceleration(v, max(gap, 0.01), v - lead_v, v0=max(a.v0, 0.1), s0=a.idm_s0, T=a.idm_T,
                                    a=a.idm_a, b=a.idm_b, delta=4.0)
         else:
-            acc = a.idm_a * (1.0 - (v / max(a.v0, 0.1)) ** 4)
+            acc = idm_free_acceleration(v, v0=max(a.v0, 0.1), a=a.idm_a, delta=4.0)
         for br in a.brakes:
             if br.started is None and br.trigger.fired(t, ego_s):
                 br.started = t
