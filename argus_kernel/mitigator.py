@@ -150,12 +150,20 @@ class HazardMitigator:
             wps = wps[np.linspace(0, wps.shape[0] - 1, _PATH_CHECK_POINTS).round().astype(np.intp)]
         return wps
 
-    def _track(self, ego: EgoState, wps: np.ndarray, speed: float) -> tuple[np.ndarray, ...]:
-        """The ego predicted driving ``wps`` at desired ``speed`` (mode "tracking", SPEC §3)."""
+    def _track(self, ego: EgoState, wps: np.ndarray, speed: float,
+               memo: dict[float, tuple[np.ndarray, ...]] | None = None) -> tuple[np.ndarray, ...]:
+        """The ego predicted driving ``wps`` at desired ``speed`` (mode "tracking", SPEC §3). ``memo``: the
+        predictions already made in this plan for the same ego and ``wps``, by speed (the path check and
+        the collider response's candidates often ask for the same speed; the arrays are not modified)."""
+        if memo is not None and float(speed) in memo:
+            return memo[float(speed)]
         cfg = self.config
-        return predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, np.full(wps.shape[0], speed),
-                                    ego.length, cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp,
-                                    cfg.max_steer, -cfg.ref_max_brake, cfg.ref_max_accel)
+        track = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, np.full(wps.shape[0], speed),
+                                     ego.length, cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp,
+                                     cfg.max_steer, -cfg.ref_max_brake, cfg.ref_max_accel)
+        if memo is not None:
+            memo[float(speed)] = track
+        return track
 
     @staticmethod
     def _own(ego: EgoState, track: tuple[np.ndarray, ...]) -> Boxes:
@@ -174,7 +182,8 @@ class HazardMitigator:
         return Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
 
     def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
-                       v_intent: float) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
+                       v_intent: float, memo: dict[float, tuple[np.ndarray, ...]] | None = None
+                       ) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
         """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
         (1) the moving actors whose predicted boxes (the monitor's, enlarged) meet the enlarged ego boxes,
         except actors right behind the ego in its own lane (a follower must not hold the ego still), and
@@ -184,7 +193,7 @@ class HazardMitigator:
         the corners of a turning box, this does. Skipped only when the ego's box itself already overlaps
         (stopping cannot help then)."""
         ego = frame.ego
-        ex, ey, eth, ev = track = self._track(ego, self._check_points(waypoints), v_intent)
+        ex, ey, eth, ev = track = self._track(ego, self._check_points(waypoints), v_intent, memo)
         eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
@@ -240,11 +249,12 @@ class HazardMitigator:
         present = set(monitor.actor_ids)
         colliders = monitor.colliders + tuple(i for i in held if i not in monitor.colliders and i in present)
         cache: dict[str, Any] = {}  # one path frame and projection for both leader searches of this plan
+        memo: dict[float, tuple[np.ndarray, ...]] = {}  # tracking predictions along rr.waypoints, by speed
         leaders = self._leaders(frame, rr, monitor, colliders, cache, v)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
-            moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent)
+            moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent, memo)
             extra = tuple(i for i in moving if i not in colliders)
             if extra or swept:
                 colliders = colliders + extra
@@ -255,7 +265,7 @@ class HazardMitigator:
             if answered:
                 cap = min(cfg.max_speed, env if env is not None else math.inf)
                 answer = self.collider_response(frame, rr.waypoints, monitor, leaders, answered, speed,
-                                                min(v, cap), min(max(v, speed_limit), cap), committed)
+                                                min(v, cap), min(max(v, speed_limit), cap), committed, memo)
                 if answer is not None:
                     speed, binding = answer
             elif committed == "stop" and speed > 0.0:
@@ -265,7 +275,8 @@ class HazardMitigator:
 
     def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
                           leaders: tuple[Leader, ...], colliders: tuple[int | str, ...], speed: float,
-                          hold: float, proceed: float, committed: str | None = None) -> tuple[float, str] | None:
+                          hold: float, proceed: float, committed: str | None = None,
+                          memo: dict[float, tuple[np.ndarray, ...]] | None = None) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
         the predicted colliders the IDM does not brake for: an oncoming one (`Leader.oncoming`), one that is
         not a longitudinal leader (`Leader.along` False: a crossing car or pedestrian not yet in the
@@ -311,7 +322,7 @@ class HazardMitigator:
         never = cfg.horizon + 1
         scored: list[tuple[tuple[int, int, int], float, str]] = []
         for cmd, label in candidates:
-            track = self._track(ego, wps, cmd)
+            track = self._track(ego, wps, cmd, memo)
             first: list[int] = []
             for eb in (self._enlarged(ego, track), self._own(ego, track)):
                 hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
