@@ -193,22 +193,15 @@ class HazardMitigator:
         the corners of a turning box, this does. Skipped only when the ego's box itself already overlaps
         (stopping cannot help then)."""
         ego = frame.ego
-        ex, ey, eth, ev = track = self._track(ego, self._check_points(waypoints), v_intent, memo)
+        track = self._track(ego, self._check_points(waypoints), v_intent, memo)
+        ex, ey = track[0], track[1]
         eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
         hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
-        c, s = math.cos(ego.heading), math.sin(ego.heading)
-        out: list[int | str] = []
-        for j in np.flatnonzero(hit & ~static):
-            ax, ay = float(ab.x[j, 0]) - ego.x, float(ab.y[j, 0]) - ego.y
-            along, across = ax * c + ay * s, -ax * s + ay * c
-            if along < 0.0 and abs(across) < float(ab.hw[j, 0]) + 0.5 * ego.width:
-                continue  # a follower in the ego's lane
-            out.append(monitor.actor_ids[int(j)])
+        out = [monitor.actor_ids[int(j)] for j in np.flatnonzero(hit & ~static & ~self._followers(ego, monitor))]
         swept: list[Leader] = []
-        m = _SWEPT_MARGIN
-        own = Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m), ev)
+        own = self._own(ego, track)
         travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
 
         if static.any():
@@ -278,7 +271,8 @@ class HazardMitigator:
                           hold: float, proceed: float, committed: str | None = None,
                           memo: dict[float, tuple[np.ndarray, ...]] | None = None) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
-        the predicted colliders the IDM does not brake for: an oncoming one (`Leader.oncoming`), one that is
+        ``colliders``, the predicted colliders the IDM does not brake for (`_answered` selects them, and
+        `plan` passes what it selected): an oncoming one (`Leader.oncoming`), one that is
         not a longitudinal leader (`Leader.along` False: a crossing car or pedestrian not yet in the
         corridor), and a moving collider `find_leaders` dropped (a crossing car at the ego's side or whose
         band the ego can no longer stop before, `leaders._at_side`; a follower cut off by the ADS's lane
@@ -305,7 +299,7 @@ class HazardMitigator:
         cfg = self.config
         by_id = {lead.id: lead for lead in leaders}
         index = {a: j for j, a in enumerate(monitor.actor_ids)}
-        ids = self._answered(monitor, leaders, colliders)
+        ids = colliders
         if not ids:
             return None
         rows = np.array([index[c] for c in ids], dtype=np.intp)
@@ -362,15 +356,23 @@ class HazardMitigator:
             or (c not in by_id and int(monitor.actor_kinds[index[c]]) != static)))
 
     @staticmethod
-    def _other_contacts(ego: EgoState, eb: Boxes, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
+    def _followers(ego: EgoState, monitor: MonitorResult) -> np.ndarray:
+        """Per actor row, whether it is a follower in the ego's lane (behind the ego, within its half width
+        plus the actor's): the path check and the collider response's hold and proceed ignore them (a
+        follower must not hold the ego still)."""
+        ab = monitor.actors
+        hw = np.broadcast_to(ab.hw, ab.x.shape)
+        c, s = math.cos(ego.heading), math.sin(ego.heading)
+        ax, ay = ab.x[:, 0] - ego.x, ab.y[:, 0] - ego.y
+        return np.asarray((ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width))
+
+    @classmethod
+    def _other_contacts(cls, ego: EgoState, eb: Boxes, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
         """Per predicted frame, whether the ego boxes ``eb`` meet a moving actor whose row is not in
         ``answered``, other than a follower in the ego's lane."""
         ab = monitor.actors
         hl, hw = np.broadcast_to(ab.hl, ab.x.shape), np.broadcast_to(ab.hw, ab.x.shape)
-        c, s = math.cos(ego.heading), math.sin(ego.heading)
-        ax, ay = ab.x[:, 0] - ego.x, ab.y[:, 0] - ego.y
-        follower = (ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width)
-        keep = ~follower & (monitor.actor_kinds != KIND_CODES["static"])
+        keep = ~cls._followers(ego, monitor) & (monitor.actor_kinds != KIND_CODES["static"])
         keep[answered] = False
         r = np.flatnonzero(keep)
         if not r.shape[0]:

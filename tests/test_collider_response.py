@@ -73,6 +73,18 @@ def _scenario(name: str) -> Any:
     return next(s for s in builtin_scenarios() if s.name == name)
 
 
+def _saved_only_with(fixed: bool, scenario: str, ads: str, cfg: KernelConfig, *, brake_avoidable: bool) -> None:
+    """Run ``scenario`` with ``ads`` behind the kernel (perturbed perception): the first takeover's "Brake"
+    counterfactual is ``brake_avoidable``, and there is no collision when ``fixed``, else a mitigator one."""
+    result: dict[str, Any] = runner.run(RunSpec(_scenario(scenario), ads, "perturbed", config=cfg))
+    hits = [v for v in result["violations"] if str(v["kind"]).startswith("collision")]
+    assert result["takeovers"] and result["takeovers"][0]["brake_avoidable"] is brake_avoidable
+    if fixed:
+        assert not hits, hits
+    else:
+        assert hits and hits[0]["controller"] == "MITIGATOR", result["violations"]
+
+
 @pytest.mark.parametrize("response", [True, False])
 def test_Fc_R1_R2_response_proceeds_past_a_crossing_car_it_can_no_longer_stop_before(
         response: bool, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -114,15 +126,8 @@ def test_Fc_R3_collider_hold_keeps_braking_through_a_flickering_prediction(hold:
     """Perturbed perception drops the crossing car from the monitor's colliders every few frames; with
     collider_hold = 1 the IDM releases the brake on those frames and the ego runs into the band it could
     have stopped before (the run's "Brake" counterfactual: avoidable). With the default 4 frames, none."""
-    cfg = KernelConfig().replace(collider_hold=hold)
-    result: dict[str, Any] = runner.run(RunSpec(_scenario("giveway_crossing_slow_approach"), "late-reactor",
-                                                "perturbed", config=cfg))
-    hits = [v for v in result["violations"] if str(v["kind"]).startswith("collision")]
-    assert result["takeovers"] and result["takeovers"][0]["brake_avoidable"] is True
-    if hold > 1:
-        assert not hits, hits
-    else:
-        assert hits and hits[0]["controller"] == "MITIGATOR", result["violations"]
+    _saved_only_with(hold > 1, "giveway_crossing_slow_approach", "late-reactor",
+                     KernelConfig().replace(collider_hold=hold), brake_avoidable=True)
 
 
 def test_Fc_R3_collider_hold_is_bounded_and_forgets() -> None:
@@ -148,15 +153,8 @@ def test_Fc_R3_a_committed_response_is_not_abandoned_for_a_marginal_one(hold: in
     counterfactual). Perturbed perception makes the stop and the proceed trade places from frame to
     frame: without commitment (collider_hold = 1) the response alternates, executes neither, and hits the
     crosser at 12 m/s; with it (the default) it keeps the stop, and there is no collision."""
-    cfg = KernelConfig().replace(collider_hold=hold)
-    result: dict[str, Any] = runner.run(RunSpec(_scenario("giveway_crossing_fast_approach"), "pulser",
-                                                "perturbed", config=cfg))
-    hits = [v for v in result["violations"] if str(v["kind"]).startswith("collision")]
-    assert result["takeovers"] and result["takeovers"][0]["brake_avoidable"] is True
-    if hold > 1:
-        assert not hits, hits
-    else:
-        assert hits and hits[0]["controller"] == "MITIGATOR", result["violations"]
+    _saved_only_with(hold > 1, "giveway_crossing_fast_approach", "pulser",
+                     KernelConfig().replace(collider_hold=hold), brake_avoidable=True)
 
 
 def test_Fc_R3_commitment_rule_in_isolation() -> None:

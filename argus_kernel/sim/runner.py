@@ -145,7 +145,7 @@ def stand_avoidable(world: World, horizon_s: float = STAND_SECONDS) -> bool:
     `brake_avoidable` counterfactual run longer: a 3-s window says "braking avoids contact" of an ego that
     stops and is then hit where it stands, by a car that drifts into its lane or a crossing car. A
     braking controller cannot avoid that contact."""
-    return _avoids_contact(world, horizon_s, _brake_straight(world))
+    return brake_avoidable(world, horizon_s)
 
 
 def drive_on_avoidable(world: World, horizon_s: float = RULE_SECONDS) -> bool:
