@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "MATH", "NUMPY", "Ops", "kbm_rollout", "kbm_step", "pure_pursuit", "reference_controls", "sinc",
-    "step_distance",
+    "MATH", "NUMPY", "Ops", "kbm_rollout", "kbm_step", "pure_pursuit", "pursuit_controls", "pursuit_target",
+    "reference_controls", "sinc", "step_distance",
 ]
 
 _SMALL = 1e-9
@@ -105,33 +105,50 @@ def kbm_rollout(x: Any, y: Any, theta: Any, v: Any, a: Any, delta: Any, L: Any, 
     return xs, ys, ths, vs
 
 
+def pursuit_target(x: float, y: float, wx: Sequence[float], wy: Sequence[float], lookahead: float,
+                   start: int = 0) -> int:
+    """The index of the waypoint `pure_pursuit` steers to, on floats: the first one from index ``start``
+    on that is at least ``lookahead`` away from (x, y), else the last one."""
+    reach = lookahead * lookahead
+    last = len(wx) - 1
+    for j in range(min(max(start, 0), last), last):
+        dxj, dyj = wx[j] - x, wy[j] - y
+        if dxj * dxj + dyj * dyj >= reach:
+            return j
+    return last
+
+
 def pure_pursuit(x: Any, y: Any, theta: Any, v: Any, wx: Sequence[float], wy: Sequence[float],
                  wv: Sequence[float], L: Any, lookahead: float, kp: float, max_steer: float,
                  a_min: float, a_max: float, ops: Ops) -> tuple[Any, Any]:
     """The reference controller (SPEC §3): pure pursuit on the waypoints + a speed P-controller.
 
-    Target: the first waypoint at least `lookahead` away from (x, y), else the last one. Steering
-    δ = atan2(2 L sin α, d) with α the bearing of the target relative to θ and d its distance, clipped to
-    ±max_steer. Acceleration a = kp · (v_target − v), clipped to [a_min, a_max], where v_target is the
-    desired speed at the target waypoint. The target is chosen with a chain of `where`s from the last
-    waypoint back to the first, so the same code runs on casadi symbols.
+    Target: the first waypoint at least `lookahead` away from (x, y), else the last one (`pursuit_target`
+    on floats); the controls towards it are `pursuit_controls`. The target is chosen with a chain of
+    `where`s from the last waypoint back to the first, so the same code runs on casadi symbols. (A
+    prediction that re-applies the controller keeps its progress along the path instead:
+    `prediction.predict_ego_tracking`.)
     """
     n = len(wx)
     if n == 0 or len(wy) != n or len(wv) != n:
         raise ValueError("pure_pursuit needs at least one waypoint and one speed per waypoint")
     tx, ty, tv = wx[n - 1], wy[n - 1], wv[n - 1]
     if ops is MATH:  # floats: the chain below selects the first far waypoint, so stop at it
-        reach = lookahead * lookahead
-        for j in range(n - 1):
-            dxj, dyj = wx[j] - x, wy[j] - y
-            if dxj * dxj + dyj * dyj >= reach:
-                tx, ty, tv = wx[j], wy[j], wv[j]
-                break
+        j = pursuit_target(x, y, wx, wy, lookahead)
+        tx, ty, tv = wx[j], wy[j], wv[j]
     else:
         for j in range(n - 2, -1, -1):
             dxj, dyj = wx[j] - x, wy[j] - y
             far = dxj * dxj + dyj * dyj >= lookahead * lookahead
             tx, ty, tv = ops.where(far, wx[j], tx), ops.where(far, wy[j], ty), ops.where(far, wv[j], tv)
+    return pursuit_controls(x, y, theta, v, tx, ty, tv, L, kp, max_steer, a_min, a_max, ops)
+
+
+def pursuit_controls(x: Any, y: Any, theta: Any, v: Any, tx: Any, ty: Any, tv: Any, L: Any, kp: float,
+                     max_steer: float, a_min: float, a_max: float, ops: Ops) -> tuple[Any, Any]:
+    """(a, δ) of the reference controller towards the target waypoint (tx, ty) with desired speed tv
+    (SPEC §3). Steering δ = atan2(2 L sin α, d) with α the bearing of the target relative to θ and d its
+    distance, clipped to ±max_steer. Acceleration a = kp · (tv − v), clipped to [a_min, a_max]."""
     dx, dy = tx - x, ty - y
     dist = ops.sqrt(dx * dx + dy * dy + _SMALL * _SMALL)
     alpha = ops.atan2(dy, dx) - theta

@@ -41,7 +41,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap", "segments_meet_boxes"]
+__all__ = ["obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap", "obb_overlap_rows",
+           "segments_meet_boxes"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -58,6 +59,8 @@ _all_planes: Final = np.logical_and.reduce
 _AC, _AS, _PU1, _PV1, _PU2, _PV2, _RU1, _RV1, _RU2, _RV2, _TMP = range(11)
 _FIRST_COPY: Final = 11  # planes 11..18: full-shape copies of broadcast trig / half-size inputs
 _N_PLANES: Final = 19
+_SCALAR_PAIRS: Final = 8  # up to this many pairs `obb_overlap` runs `_sat` per pair (numpy's per-call cost)
+_ROWS_BROAD: Final = 4  # from this many rows on `obb_overlap_rows` first drops the rows that cannot meet
 
 
 def _sat(x1: float, y1: float, c1: float, s1: float, hl1: float, hw1: float,
@@ -112,6 +115,17 @@ def _full(arr: npt.ArrayLike, shape: tuple[int, ...], buf: FloatArray, plane: in
     return out
 
 
+def _floats(a: npt.ArrayLike, shape: tuple[int, ...], size: int) -> list[float]:
+    """``a`` broadcast to ``shape``, raveled, as Python floats (the few-pairs path of `obb_overlap`)."""
+    if isinstance(a, float):
+        return [a] * size
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.shape != shape:
+        arr = np.broadcast_to(arr, shape)
+    out: list[float] = arr.ravel().tolist()
+    return out
+
+
 def obb_overlap(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt.ArrayLike,
                 hl1: npt.ArrayLike, hw1: npt.ArrayLike,
                 x2: npt.ArrayLike, y2: npt.ArrayLike, c2: npt.ArrayLike, s2: npt.ArrayLike,
@@ -132,6 +146,10 @@ def obb_overlap(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt
     if not shape:
         return np.array(_sat(float(x1), float(y1), float(c1), float(s1), float(hl1), float(hw1),  # type: ignore[arg-type]
                              float(x2), float(y2), float(c2), float(s2), float(hl2), float(hw2)))  # type: ignore[arg-type]
+    size = math.prod(shape)
+    if size <= _SCALAR_PAIRS:  # a few pairs: `_sat` on floats, pair by pair (the same expressions)
+        cols = [_floats(a, shape, size) for a in (x1, y1, c1, s1, hl1, hw1, x2, y2, c2, s2, hl2, hw2)]
+        return np.array([_sat(*pair) for pair in zip(*cols, strict=True)], dtype=bool).reshape(shape)
     buf: FloatArray = np.empty((_N_PLANES, *shape))
     c1 = _full(c1, shape, buf, _FIRST_COPY)
     s1 = _full(s1, shape, buf, _FIRST_COPY + 1)
@@ -175,6 +193,43 @@ def obb_overlap(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt
     _add(rv2, hw2, rv2)
     overlaps: BoolArray = _all_planes(_le(buf[_PU1:_PV2 + 1], buf[_RU1:_RV2 + 1]), axis=0)
     return overlaps
+
+
+def obb_overlap_rows(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt.ArrayLike,
+                     hl1: npt.ArrayLike, hw1: npt.ArrayLike, x2: FloatArray, y2: FloatArray,
+                     c2: npt.ArrayLike, s2: npt.ArrayLike, hl2: npt.ArrayLike, hw2: npt.ArrayLike) -> BoolArray:
+    """`obb_overlap`, element for element, of one box series (box 1: the ego's, without the row axis)
+    against R rows of box series (box 2: actors, ``x2`` and ``y2`` of shape (R, …)), with a broad phase per
+    row: the SAT runs only on the rows that can meet box 1 somewhere.
+
+    Two closed boxes meet only if their centres are at most the sum of their circumradii √(hl² + hw²)
+    apart (every point of a box is within that of its centre), and a row is dropped when that fails for
+    every one of its pairs, with a slack (relative 1e-9 on the squared distance, plus 1e-9 m²) far above
+    the rounding of the SAT's float arithmetic: a dropped row's SAT is False for every pair, so the result
+    is that of `obb_overlap` (``tests/test_geometry.py`` compares them). NaN drops a pair, as the SAT
+    does. (c, s) must be unit vectors, as the cos/sin of a heading are.
+    """
+    x2, y2 = np.asarray(x2, dtype=np.float64), np.asarray(y2, dtype=np.float64)
+    args = (x1, y1, c1, s1, hl1, hw1, x2, y2, c2, s2, hl2, hw2)
+    shape = np.broadcast(*args).shape
+    if x2.ndim != len(shape) or x2.shape[0] != shape[0] or shape[0] < _ROWS_BROAD:
+        return obb_overlap(*args)
+    rows = shape[0]
+    h1, w1 = np.asarray(hl1, dtype=np.float64), np.asarray(hw1, dtype=np.float64)
+    h2, w2 = np.asarray(hl2, dtype=np.float64), np.asarray(hw2, dtype=np.float64)
+    reach = np.sqrt(h1 * h1 + w1 * w1) + np.sqrt(h2 * h2 + w2 * w2)
+    dx = x2 - np.asarray(x1, dtype=np.float64)
+    dy = y2 - np.asarray(y1, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        near = dx * dx + dy * dy <= reach * reach * (1.0 + 1e-9) + 1e-9
+    keep = np.flatnonzero(np.broadcast_to(near, shape).reshape(rows, -1).any(axis=1))
+    out: BoolArray = np.zeros(shape, dtype=bool)
+    if keep.shape[0]:
+        def take(a: npt.ArrayLike) -> npt.ArrayLike:
+            arr = np.asarray(a)
+            return arr[keep] if arr.ndim == len(shape) and arr.shape[0] == rows else arr
+        out[keep] = obb_overlap(x1, y1, c1, s1, hl1, hw1, *(take(a) for a in args[6:]))
+    return out
 
 
 def obb_intersect_batch(a: npt.ArrayLike, b: npt.ArrayLike) -> BoolArray:

@@ -33,7 +33,7 @@ import numpy as np
 
 from argus_kernel.config import KernelConfig
 from argus_kernel.envelope import envelope_speed, phi_safe
-from argus_kernel.geometry import obb_overlap
+from argus_kernel.geometry import obb_overlap, obb_overlap_rows
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.leaders import Leader, find_leaders
 from argus_kernel.monitor import MonitorResult
@@ -198,7 +198,7 @@ class HazardMitigator:
         eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
-        hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
+        hit = obb_overlap_rows(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
         out = [monitor.actor_ids[int(j)] for j in np.flatnonzero(hit & ~static & ~self._followers(ego, monitor))]
         swept: list[Leader] = []
         own = self._own(ego, track)
@@ -314,17 +314,22 @@ class HazardMitigator:
         if forward:
             candidates += [(c, label) for c, label in ((hold, "hold"), (proceed, "proceed")) if c > speed]
         never = cfg.horizon + 1
+        # the rows each candidate is tested against: the answered colliders; for hold and proceed also
+        # every other moving actor except a follower in the ego's lane (they do not slow for them)
+        g = enlargement(cfg.enlarge_ego, cfg.horizon)
+        wide = np.concatenate([rows, self._others(ego, monitor, rows)])
         scored: list[tuple[tuple[int, int, int], float, str]] = []
         for cmd, label in candidates:
             track = self._track(ego, wps, cmd, memo)
-            first: list[int] = []
-            for eb in (self._enlarged(ego, track), self._own(ego, track)):
-                hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[rows], ab.y[rows], ab.c[rows],
-                                  ab.s[rows], hl[rows], hw[rows]).any(axis=0)
-                if label in ("hold", "proceed"):
-                    hit = hit | self._other_contacts(ego, eb, monitor, rows)
-                first.append(int(np.argmax(hit)) if hit.any() else never)
-            scored.append(((first[0], first[1], -int(hit.sum())), cmd, label))
+            test = wide if label in ("hold", "proceed") else rows
+            # the enlarged (row 0) and own (row 1) box series against every tested actor, in one SAT call:
+            # (actors, 2, frames) → per series and frame, whether some tested actor meets it
+            eb = self._series(ego, track, g)
+            hit = np.asarray(obb_overlap_rows(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[test, None], ab.y[test, None],
+                                              ab.c[test, None], ab.s[test, None], hl[test, None],
+                                              hw[test, None]).any(axis=0))
+            first = [int(np.argmax(h)) if h.any() else never for h in hit]
+            scored.append(((first[0], first[1], -int(hit[1].sum())), cmd, label))
         top = max(score for score, _, _ in scored)
         tied = [entry for entry in scored if entry[0] == top]
         # stopping predicted worse than the plan: the escape is forward, so a tie goes to the faster
@@ -367,15 +372,23 @@ class HazardMitigator:
         return np.asarray((ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width))
 
     @classmethod
-    def _other_contacts(cls, ego: EgoState, eb: Boxes, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
-        """Per predicted frame, whether the ego boxes ``eb`` meet a moving actor whose row is not in
-        ``answered``, other than a follower in the ego's lane."""
-        ab = monitor.actors
-        hl, hw = np.broadcast_to(ab.hl, ab.x.shape), np.broadcast_to(ab.hw, ab.x.shape)
+    def _others(cls, ego: EgoState, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
+        """The rows of the moving actors not in ``answered``, other than a follower in the ego's lane."""
         keep = ~cls._followers(ego, monitor) & (monitor.actor_kinds != KIND_CODES["static"])
         keep[answered] = False
-        r = np.flatnonzero(keep)
-        if not r.shape[0]:
-            return np.zeros(eb.x.shape[0], dtype=bool)
-        return np.asarray(obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[r], ab.y[r], ab.c[r], ab.s[r],
-                                      hl[r], hw[r]).any(axis=0))
+        return np.flatnonzero(keep)
+
+    def _series(self, ego: EgoState, track: tuple[np.ndarray, ...], g: np.ndarray) -> Boxes:
+        """`_enlarged` (row 0; ``g`` its enlargement schedule) and `_own` (row 1) along one `_track`
+        prediction, as one series of shape (2, frames) (centres and headings broadcast, (1, frames)): the
+        collider response tests both against the same actors in one SAT call."""
+        ex, ey, eth, ev = track
+        m = _SWEPT_MARGIN
+        hl, hw = np.empty((2, ex.shape[0])), np.empty((2, ex.shape[0]))
+        np.multiply(ego.length, g, out=hl[0])
+        hl[0] *= 0.5
+        hl[1] = 0.5 * (ego.length + 2 * m)
+        np.multiply(ego.width, g, out=hw[0])
+        hw[0] *= 0.5
+        hw[1] = 0.5 * (ego.width + 2 * m)
+        return Boxes(ex[None], ey[None], eth[None], np.cos(eth)[None], np.sin(eth)[None], hl, hw, ev[None])

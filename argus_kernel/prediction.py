@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from argus_kernel.dynamics import MATH, kbm_rollout, kbm_step, pure_pursuit
+from argus_kernel.dynamics import MATH, kbm_rollout, kbm_step, pursuit_controls, pursuit_target
 
 __all__ = [
     "KIND_CODES",
@@ -89,12 +89,24 @@ def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: 
     wx, wy, wv = waypoints[:, 0].tolist(), waypoints[:, 1].tolist(), speeds.tolist()
     state = (float(x), float(y), float(theta), float(v))
     states = [state]
-    for _ in range(horizon):
-        a, d = pure_pursuit(*state, wx, wy, wv, L, lookahead, kp, max_steer, a_min, a_max, MATH)
-        state = kbm_step(*state, a, d, L, dt, MATH)
+    for k in range(horizon):
+        target = pursuit_target(state[0], state[1], wx, wy, lookahead)
+        a, d = pursuit_controls(*state, wx[target], wy[target], wv[target], L, kp, max_steer, a_min, a_max, MATH)
+        after = kbm_step(*state, a, d, L, dt, MATH)
+        if after[3] == 0.0 and _same(after, state):
+            # a fixed point of the step (stopped, and the controller does not start it again): the step
+            # is a function of the state alone, so every later state is this one, bit for bit
+            states.extend([state] * (horizon - k))
+            break
+        state = after
         states.append(state)
     out = np.array(states, dtype=np.float64).T  # (4, horizon + 1), filled in one call
     return out[0], out[1], out[2], out[3]
+
+
+def _same(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """Whether two states are the same floats bit for bit (== alone equates 0.0 and −0.0)."""
+    return all(p == q and math.copysign(1.0, p) == math.copysign(1.0, q) for p, q in zip(a, b, strict=True))
 
 
 def predict_constant(x: np.ndarray, y: np.ndarray, heading: np.ndarray, v: np.ndarray, a: np.ndarray,

@@ -104,3 +104,46 @@ def test_pure_pursuit_goes_straight_on_a_straight_path() -> None:
     a, d = pure_pursuit(0.0, 0.0, 0.0, 5.0, [2.0, 6.0, 10.0], [0.0, 0.0, 0.0], [5.0, 5.0, 5.0], 4.9,
                         4.0, 1.0, 0.6, -8.0, 4.0, MATH)
     assert a == 0.0 and d == 0.0
+
+
+# --------------------------------------------------------------------------- the tracking prediction
+
+
+def _bend(n: int = 16, straight: float = 10.0, radius: float = 20.0, spacing: float = 2.5) -> np.ndarray:
+    """Waypoints from 2.5 m ahead: ``straight`` m along +x, then a left arc of ``radius``."""
+    pts = []
+    for q in np.arange(1, n + 1) * spacing:
+        u = max(q - straight, 0.0) / radius
+        pts.append((min(q, straight) + radius * math.sin(u), radius * (1.0 - math.cos(u))))
+    return np.array(pts)
+
+
+def _tracking_loop(state: tuple[float, float, float, float], wps: np.ndarray, speed: float,
+                   horizon: int = 60) -> np.ndarray:
+    """The oracle: the controller re-applied at every step, every step computed (no early exit), the
+    target searched from the last step's target on."""
+    from argus_kernel.dynamics import pursuit_controls, pursuit_target
+
+    wx, wy = wps[:, 0].tolist(), wps[:, 1].tolist()
+    states, target = [state], 0
+    for _ in range(horizon):
+        target = pursuit_target(state[0], state[1], wx, wy, 4.0)  # COMMIT1
+        a, d = pursuit_controls(*state, wx[target], wy[target], speed, 4.9, 1.0, 0.6, -6.0, 3.0, MATH)
+        state = kbm_step(*state, a, d, 4.9, 0.05, MATH)
+        states.append(state)
+    return np.array(states).T
+
+
+@pytest.mark.parametrize("v0", [0.0, 2.0, 8.0])
+@pytest.mark.parametrize("speed", [0.0, 3.0, 8.0, 14.0])
+def test_tracking_prediction_equals_the_step_by_step_loop(v0: float, speed: float) -> None:
+    """`predict_ego_tracking` stops computing once the predicted ego stands still for good (a fixed point
+    of the step): its states must still be those of every step computed, bit for bit."""
+    from argus_kernel.prediction import predict_ego_tracking
+
+    wps = _bend()
+    got = np.array(predict_ego_tracking(0.0, 0.0, 0.0, v0, wps, np.full(wps.shape[0], speed), 4.9, 0.05, 60,
+                                        4.0, 1.0, 0.6, -6.0, 3.0))
+    want = _tracking_loop((0.0, 0.0, 0.0, v0), wps, speed)
+    assert got.shape == want.shape == (4, 61)
+    assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))

@@ -16,7 +16,7 @@ import numpy.typing as npt
 import pytest
 import shapely
 
-from argus_kernel.geometry import obb_corners, obb_intersect, obb_intersect_batch, obb_overlap
+from argus_kernel.geometry import obb_corners, obb_intersect, obb_intersect_batch, obb_overlap, obb_overlap_rows
 
 Arr = npt.NDArray[np.float64]
 GAPS = (1e-9, 1e-6, 1e-3)
@@ -401,3 +401,72 @@ def test_obb_intersect_batch_rejects_wrong_last_dimension() -> None:
 def test_vectorised_form_reports_no_intersection_for_nan() -> None:
     """Documented: obb_overlap does not validate; NaN compares false, so validation is the caller's (SPEC §6)."""
     assert not bool(obb_overlap(math.nan, 0.0, 1.0, 0.0, 2.0, 1.0, 0.0, 0.0, 1.0, 0.0, 2.0, 1.0))
+
+
+# --------------------------------------------------------------------------- the fast paths (issue 17's F-d)
+
+
+def _touching_rows(rng: np.random.Generator, rows: int, frames: int) -> tuple[Arr, Arr]:
+    """An ego series (frames, 5) and actor series (rows, frames, 5): a third of the actors far away, a
+    third near, a third placed exactly touching the ego box (corner on edge) at one frame."""
+    ego = np.empty((frames, 5))
+    ego[:, 0] = np.linspace(0.0, 30.0, frames)
+    ego[:, 1] = rng.uniform(-0.5, 0.5, frames)
+    ego[:, 2] = rng.uniform(-0.3, 0.3, frames)
+    ego[:, 3], ego[:, 4] = 4.9, 2.1
+    act = np.empty((rows, frames, 5))
+    act[..., 0] = rng.uniform(-60.0, 90.0, (rows, 1)) + np.linspace(0.0, 10.0, frames)
+    act[..., 1] = rng.uniform(-40.0, 40.0, (rows, 1))
+    act[..., 2] = rng.uniform(-math.pi, math.pi, (rows, 1))
+    act[..., 3], act[..., 4] = 4.5, 1.9
+    near = np.arange(rows) % 3 == 1
+    act[near, :, 0] = ego[None, :, 0] + rng.uniform(-6.0, 6.0, (int(near.sum()), 1))
+    act[near, :, 1] = ego[None, :, 1] + rng.uniform(-4.0, 4.0, (int(near.sum()), 1))
+    touch = np.flatnonzero(np.arange(rows) % 3 == 2)
+    for r in touch:  # axis-aligned, the actor's rear-left corner exactly on the ego's front edge at frame f
+        f = int(rng.integers(frames))
+        ego[f, 2] = 0.0
+        act[r, f, 2] = 0.0
+        act[r, f, 0] = ego[f, 0] + 0.5 * ego[f, 3] + 0.5 * act[r, f, 3]
+        act[r, f, 1] = ego[f, 1] + 0.5 * ego[f, 4] + 0.5 * act[r, f, 4] - 0.25
+    return ego, act
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_overlap_rows_broad_phase_equals_the_sat_on_every_pair(seed: int) -> None:
+    """`obb_overlap_rows` drops the rows whose circumcircles never meet the ego's: the result must be the
+    SAT's on all pairs, element for element, touching pairs included (and some rows must really be kept
+    and dropped, or the comparison proves nothing)."""
+    rng = np.random.default_rng(seed)
+    ego, act = _touching_rows(rng, 30, 61)
+    e = (ego[:, 0], ego[:, 1], np.cos(ego[:, 2]), np.sin(ego[:, 2]), ego[:, 3] / 2, ego[:, 4] / 2)
+    a = (act[..., 0], act[..., 1], np.cos(act[..., 2]), np.sin(act[..., 2]), act[..., 3] / 2, act[..., 4] / 2)
+    full = obb_overlap(*e, *a)
+    rows = obb_overlap_rows(*e, *a)
+    assert rows.shape == full.shape and np.array_equal(rows, full)
+    met = full.any(axis=1)
+    assert met.any() and not met.all()
+    # the same with a stacked (2, frames) ego series against (rows, 1, frames) actors, as the collider
+    # response calls it, and with NaN in one row (no intersection reported, as the SAT does)
+    e2 = tuple(np.stack([q, q * 1.0]) for q in e)
+    a2 = [q[:, None, :].copy() for q in a]
+    a2[0][3, 0, 5] = math.nan
+    assert np.array_equal(obb_overlap_rows(*e2, *a2), obb_overlap(*e2, *a2))
+
+
+def test_few_pairs_path_equals_the_vectorised_sat() -> None:
+    """Up to eight pairs `obb_overlap` runs the scalar `_sat` pair by pair: it must give what the numpy
+    path gives for the same pairs (computed here inside a larger batch), near-touching pairs included."""
+    rng = np.random.default_rng(7)
+    a, b = _random_pairs(rng, 4000)
+    b[::7, 0] = a[::7, 0] + 0.5 * (a[::7, 3] + b[::7, 3])  # exactly touching along x for equal headings
+    b[::7, 1], b[::7, 2], a[::7, 2] = a[::7, 1], 0.0, 0.0
+    big = _overlap_of_boxes(a, b)
+    assert big.any() and not big.all()
+    for n in (1, 2, 3, 5, 8):
+        for start in range(0, 4000 - n, 97):
+            part = _overlap_of_boxes(a[start:start + n], b[start:start + n])
+            assert np.array_equal(part, big[start:start + n]), (n, start)
+    # broadcast shapes on the few-pairs path: a scalar box against a column of boxes
+    got = obb_overlap(0.0, 0.0, 1.0, 0.0, 2.0, 1.0, np.array([[4.0], [4.0 + 1e-9]]), 0.0, 1.0, 0.0, 2.0, 1.0)
+    assert got.shape == (2, 1) and got.tolist() == [[True], [False]]  # touching meets, 1e-9 m apart does not
