@@ -85,17 +85,26 @@ def estimate_vehicle_controls(v: float, v_prev: float, heading: float, heading_p
 def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: np.ndarray,
                          speeds: np.ndarray, L: float, dt: float, horizon: int, lookahead: float, kp: float,
                          max_steer: float, a_min: float, a_max: float) -> tuple[np.ndarray, ...]:
-    """Mode "tracking": the reference controller re-applied at every predicted step (SPEC §3)."""
+    """Mode "tracking": the reference controller re-applied at every predicted step (SPEC §3;
+    docs/specification.md §3).
+
+    The controller's progress along the path is kept: each step's target search starts at the waypoint
+    the step before steered to (`pursuit_target`), so waypoints already passed are not steered to again.
+    (Searching from the first waypoint at every step, the first waypoint would become the target again
+    once the ego is the look-ahead past it, and the prediction would run straight on through the path's
+    bends.) The first step is `reference_controls`, the controller on the whole path."""
     wx, wy, wv = waypoints[:, 0].tolist(), waypoints[:, 1].tolist(), speeds.tolist()
     state = (float(x), float(y), float(theta), float(v))
     states = [state]
+    target = 0
     for k in range(horizon):
-        target = pursuit_target(state[0], state[1], wx, wy, lookahead)
+        target = pursuit_target(state[0], state[1], wx, wy, lookahead, target)
         a, d = pursuit_controls(*state, wx[target], wy[target], wv[target], L, kp, max_steer, a_min, a_max, MATH)
         after = kbm_step(*state, a, d, L, dt, MATH)
         if after[3] == 0.0 and _same(after, state):
             # a fixed point of the step (stopped, and the controller does not start it again): the step
-            # is a function of the state alone, so every later state is this one, bit for bit
+            # is a function of the state and the target alone, and the target of an unchanged state is
+            # unchanged, so every later state is this one, bit for bit
             states.extend([state] * (horizon - k))
             break
         state = after

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import casadi as ca
@@ -127,7 +128,7 @@ def _tracking_loop(state: tuple[float, float, float, float], wps: np.ndarray, sp
     wx, wy = wps[:, 0].tolist(), wps[:, 1].tolist()
     states, target = [state], 0
     for _ in range(horizon):
-        target = pursuit_target(state[0], state[1], wx, wy, 4.0)  # COMMIT1
+        target = pursuit_target(state[0], state[1], wx, wy, 4.0, target)
         a, d = pursuit_controls(*state, wx[target], wy[target], speed, 4.9, 1.0, 0.6, -6.0, 3.0, MATH)
         state = kbm_step(*state, a, d, 4.9, 0.05, MATH)
         states.append(state)
@@ -147,3 +148,19 @@ def test_tracking_prediction_equals_the_step_by_step_loop(v0: float, speed: floa
     want = _tracking_loop((0.0, 0.0, 0.0, v0), wps, speed)
     assert got.shape == want.shape == (4, 61)
     assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+
+
+def test_tracking_prediction_follows_the_bend_after_the_first_waypoints() -> None:
+    """The controller's progress along the path is kept: once the ego is the look-ahead past the first
+    waypoint, that waypoint must not become the target again (the prediction would run straight on
+    through the bend: 4 m off the path after 3 s on this one)."""
+    from argus_kernel.prediction import predict_ego_tracking
+
+    wps = _bend()
+    x, y, _, _ = predict_ego_tracking(0.0, 0.0, 0.0, 8.0, wps, np.full(wps.shape[0], 8.0), 4.9, 0.05, 60,
+                                      4.0, 1.0, 0.6, -6.0, 3.0)
+    line = np.vstack([[0.0, 0.0], wps])
+    dense = np.vstack([np.linspace(p, q, 26)[:-1] for p, q in itertools.pairwise(line)])
+    off = [float(np.min(np.hypot(dense[:, 0] - px, dense[:, 1] - py))) for px, py in zip(x, y, strict=True)]
+    assert max(off) < 0.5  # within 0.5 m of the path at every frame (the old search: 4 m off at 3 s)
+    assert y[-1] > 4.0  # it turned with the bend
