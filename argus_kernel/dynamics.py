@@ -30,7 +30,7 @@ import numpy as np
 
 __all__ = [
     "MATH", "NUMPY", "Ops", "kbm_rollout", "kbm_step", "pure_pursuit", "pursuit_controls", "pursuit_target",
-    "reference_controls", "sinc", "step_distance",
+    "reference_controls", "sinc", "speed_control", "speed_profile", "step_distance",
 ]
 
 _SMALL = 1e-9
@@ -153,8 +153,37 @@ def pursuit_controls(x: Any, y: Any, theta: Any, v: Any, tx: Any, ty: Any, tv: A
     dist = ops.sqrt(dx * dx + dy * dy + _SMALL * _SMALL)
     alpha = ops.atan2(dy, dx) - theta
     delta = ops.clip(ops.atan2(2.0 * L * ops.sin(alpha), dist), -max_steer, max_steer)
-    accel = ops.clip(kp * (tv - v), a_min, a_max)
-    return accel, delta
+    return speed_control(v, tv, kp, a_min, a_max, ops), delta
+
+
+def speed_control(v: Any, tv: Any, kp: float, a_min: float, a_max: float, ops: Ops) -> Any:
+    """The reference controller's speed P-controller (SPEC §3): a = kp · (tv − v), clipped to [a_min, a_max]."""
+    return ops.clip(kp * (tv - v), a_min, a_max)
+
+
+def speed_profile(v: float, tv: float, kp: float, a_min: float, a_max: float, dt: float,
+                  steps: int) -> tuple[list[float], list[float]]:
+    """Speeds and distances driven, at frames 0 … steps, of the reference controller holding the desired
+    speed ``tv`` (floats): `speed_control` and the exact update `step_distance` at every step, i.e. the
+    longitudinal part of a tracking prediction whose waypoints all ask for ``tv`` (the steering does not
+    change the speed). Once the speed is a fixed point of the step (it has reached ``tv`` exactly, or 0 with
+    no acceleration) the rest is that speed, without computing it."""
+    speeds, dist = [v], [0.0]
+    driven = 0.0
+    for k in range(steps):
+        a = speed_control(v, tv, kp, a_min, a_max, MATH)
+        if a == 0.0 and v >= 0.0:  # a fixed point: v′ = v, and every later step drives v·dt
+            ds = v * dt
+            for _ in range(steps - k):
+                driven += ds
+                speeds.append(v)
+                dist.append(driven)
+            break
+        v, ds = step_distance(v, a, dt, MATH)
+        driven += ds
+        speeds.append(v)
+        dist.append(driven)
+    return speeds, dist
 
 
 def reference_controls(x: float, y: float, theta: float, v: float, waypoints: np.ndarray,

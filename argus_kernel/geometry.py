@@ -41,7 +41,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap", "obb_overlap_rows",
+__all__ = ["circumradius", "may_meet", "obb_corners", "obb_intersect", "obb_intersect_batch", "obb_overlap",
            "segments_meet_boxes"]
 
 BoolArray = npt.NDArray[np.bool_]
@@ -60,7 +60,6 @@ _AC, _AS, _PU1, _PV1, _PU2, _PV2, _RU1, _RV1, _RU2, _RV2, _TMP = range(11)
 _FIRST_COPY: Final = 11  # planes 11..18: full-shape copies of broadcast trig / half-size inputs
 _N_PLANES: Final = 19
 _SCALAR_PAIRS: Final = 8  # up to this many pairs `obb_overlap` runs `_sat` per pair (numpy's per-call cost)
-_ROWS_BROAD: Final = 4  # from this many rows on `obb_overlap_rows` first drops the rows that cannot meet
 
 
 def _sat(x1: float, y1: float, c1: float, s1: float, hl1: float, hw1: float,
@@ -195,40 +194,24 @@ def obb_overlap(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt
     return overlaps
 
 
-def obb_overlap_rows(x1: npt.ArrayLike, y1: npt.ArrayLike, c1: npt.ArrayLike, s1: npt.ArrayLike,
-                     hl1: npt.ArrayLike, hw1: npt.ArrayLike, x2: FloatArray, y2: FloatArray,
-                     c2: npt.ArrayLike, s2: npt.ArrayLike, hl2: npt.ArrayLike, hw2: npt.ArrayLike) -> BoolArray:
-    """`obb_overlap`, element for element, of one box series (box 1: the ego's, without the row axis)
-    against R rows of box series (box 2: actors, ``x2`` and ``y2`` of shape (R, …)), with a broad phase per
-    row: the SAT runs only on the rows that can meet box 1 somewhere.
+def circumradius(hl: npt.ArrayLike, hw: npt.ArrayLike) -> FloatArray:
+    """√(hl² + hw²): every point of a box with half extents (hl, hw) is within this of its centre."""
+    h, w = np.asarray(hl, dtype=np.float64), np.asarray(hw, dtype=np.float64)
+    out: FloatArray = np.sqrt(h * h + w * w)
+    return out
 
-    Two closed boxes meet only if their centres are at most the sum of their circumradii √(hl² + hw²)
-    apart (every point of a box is within that of its centre), and a row is dropped when that fails for
-    every one of its pairs, with a slack (relative 1e-9 on the squared distance, plus 1e-9 m²) far above
-    the rounding of the SAT's float arithmetic: a dropped row's SAT is False for every pair, so the result
-    is that of `obb_overlap` (``tests/test_geometry.py`` compares them). NaN drops a pair, as the SAT
-    does. (c, s) must be unit vectors, as the cos/sin of a heading are.
-    """
-    x2, y2 = np.asarray(x2, dtype=np.float64), np.asarray(y2, dtype=np.float64)
-    args = (x1, y1, c1, s1, hl1, hw1, x2, y2, c2, s2, hl2, hw2)
-    shape = np.broadcast(*args).shape
-    if x2.ndim != len(shape) or x2.shape[0] != shape[0] or shape[0] < _ROWS_BROAD:
-        return obb_overlap(*args)
-    rows = shape[0]
-    h1, w1 = np.asarray(hl1, dtype=np.float64), np.asarray(hw1, dtype=np.float64)
-    h2, w2 = np.asarray(hl2, dtype=np.float64), np.asarray(hw2, dtype=np.float64)
-    reach = np.sqrt(h1 * h1 + w1 * w1) + np.sqrt(h2 * h2 + w2 * w2)
-    dx = x2 - np.asarray(x1, dtype=np.float64)
-    dy = y2 - np.asarray(y1, dtype=np.float64)
-    with np.errstate(over="ignore", invalid="ignore"):
-        near = dx * dx + dy * dy <= reach * reach * (1.0 + 1e-9) + 1e-9
-    keep = np.flatnonzero(np.broadcast_to(near, shape).reshape(rows, -1).any(axis=1))
-    out: BoolArray = np.zeros(shape, dtype=bool)
-    if keep.shape[0]:
-        def take(a: npt.ArrayLike) -> npt.ArrayLike:
-            arr = np.asarray(a)
-            return arr[keep] if arr.ndim == len(shape) and arr.shape[0] == rows else arr
-        out[keep] = obb_overlap(x1, y1, c1, s1, hl1, hw1, *(take(a) for a in args[6:]))
+
+def may_meet(x1: npt.ArrayLike, y1: npt.ArrayLike, x2: npt.ArrayLike, y2: npt.ArrayLike,
+             reach: npt.ArrayLike) -> BoolArray:
+    """The broad phase of `obb_overlap`: False where two boxes with centres (x1, y1), (x2, y2) certainly do
+    not meet — the centres are more than ``reach`` apart, ``reach`` at least the sum of the two circumradii
+    (`circumradius`) — and True where they may. A slack (relative 1e-9 on the squared distance, plus 1e-9 m²)
+    lies far above the SAT's float rounding, so every pair `obb_overlap` reports as meeting is True here
+    (``tests/test_geometry.py`` checks it). NaN gives False, as the SAT does. All arguments broadcast."""
+    dx = np.subtract(x2, x1)
+    dy = np.subtract(y2, y1)
+    r = np.asarray(reach, dtype=np.float64)
+    out: BoolArray = dx * dx + dy * dy <= r * r * (1.0 + 1e-9) + 1e-9
     return out
 
 

@@ -206,18 +206,18 @@ def find_leaders(ego: EgoState, path: np.ndarray, actors: tuple[Actor, ...], col
         if "actors" not in cache:
             xs = np.array([a.x for a in actors])
             ys = np.array([a.y for a in actors])
-            cache["actors"] = frame.project(xs, ys)
-        s, lat, ph = cache["actors"]
-        # an actor farther from the path than half the ego width plus its half extent across the path
-        # (`_extent_along` at rel + π/2, here vectorised with a 1e-9 allowance for rounding, so the screen
-        # only drops actors the exact test below would put outside the corridor) leads nothing, unless it
-        # is a collider
-        lengths = np.array([a.length for a in actors])
-        widths = np.array([a.width for a in actors])
-        rel_np = np.array([a.heading for a in actors]) - ph
-        across_np = 0.5 * (np.abs(np.sin(rel_np)) * lengths + np.abs(np.cos(rel_np)) * widths)
-        maybe = (lat <= (across_np + half_w) * (1.0 + 1e-9) + 1e-9).tolist()
-        s_l, lat_l, ph_l = s.tolist(), lat.tolist(), ph.tolist()
+            s, lat, ph = frame.project(xs, ys)
+            # an actor farther from the path than half the ego width plus its half extent across the path
+            # (`_extent_along` at rel + π/2, here vectorised with a 1e-9 allowance for rounding, so the
+            # screen only drops actors the exact test below would put outside the corridor) leads nothing,
+            # unless it is a collider
+            lengths = np.array([a.length for a in actors])
+            widths = np.array([a.width for a in actors])
+            rel_np = np.array([a.heading for a in actors]) - ph
+            across_np = 0.5 * (np.abs(np.sin(rel_np)) * lengths + np.abs(np.cos(rel_np)) * widths)
+            maybe = (lat <= (across_np + half_w) * (1.0 + 1e-9) + 1e-9).tolist()
+            cache["actors"] = (maybe, s.tolist(), lat.tolist(), ph.tolist())
+        maybe, s_l, lat_l, ph_l = cache["actors"]
         nearest_vehicle: Leader | None = None
         for j, a in enumerate(actors):
             if not maybe[j] and a.id not in collider_set:

@@ -32,8 +32,9 @@ from typing import Any
 import numpy as np
 
 from argus_kernel.config import KernelConfig
+from argus_kernel.dynamics import speed_profile
 from argus_kernel.envelope import envelope_speed, phi_safe
-from argus_kernel.geometry import obb_overlap, obb_overlap_rows
+from argus_kernel.geometry import circumradius, may_meet, obb_overlap
 from argus_kernel.idm import idm_acceleration, idm_free_acceleration
 from argus_kernel.leaders import Leader, find_leaders
 from argus_kernel.monitor import MonitorResult
@@ -182,8 +183,8 @@ class HazardMitigator:
         return Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
 
     def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
-                       v_intent: float, memo: dict[float, tuple[np.ndarray, ...]] | None = None
-                       ) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
+                       v_intent: float, memo: dict[float, tuple[np.ndarray, ...]] | None = None,
+                       reference: float | None = None) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
         """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
         (1) the moving actors whose predicted boxes (the monitor's, enlarged) meet the enlarged ego boxes,
         except actors right behind the ego in its own lane (a follower must not hold the ego still), and
@@ -191,14 +192,15 @@ class HazardMitigator:
         (not enlarged, plus ``_SWEPT_MARGIN``) would touch along the path, with the gap the distance driven
         before the touching pose (0 when the margin touches already): the grid's inflation does not bound
         the corners of a turning box, this does. Skipped only when the ego's box itself already overlaps
-        (stopping cannot help then)."""
+        (stopping cannot help then). ``reference``: a desired speed ≥ ``v_intent`` whose tracking prediction
+        the one at ``v_intent`` is `_retimed` from (`_predicted`; None: its own tracking prediction)."""
         ego = frame.ego
-        track = self._track(ego, self._check_points(waypoints), v_intent, memo)
+        track = self._predicted(ego, self._check_points(waypoints), v_intent, reference, memo)
         ex, ey = track[0], track[1]
         eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
-        hit = obb_overlap_rows(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
+        hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
         out = [monitor.actor_ids[int(j)] for j in np.flatnonzero(hit & ~static & ~self._followers(ego, monitor))]
         swept: list[Leader] = []
         own = self._own(ego, track)
@@ -242,12 +244,16 @@ class HazardMitigator:
         present = set(monitor.actor_ids)
         colliders = monitor.colliders + tuple(i for i in held if i not in monitor.colliders and i in present)
         cache: dict[str, Any] = {}  # one path frame and projection for both leader searches of this plan
-        memo: dict[float, tuple[np.ndarray, ...]] = {}  # tracking predictions along rr.waypoints, by speed
+        v_up: float | None = None  # the speed of the plan's one tracking prediction (`_predicted`)
+        # tracking predictions along rr.waypoints by speed (and, at −1 − speed, the distances one drives)
+        memo: dict[float, tuple[np.ndarray, ...]] = {}
         leaders = self._leaders(frame, rr, monitor, colliders, cache, v)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
             v_intent = max(speed, min(cfg.idm_v0_factor * speed_limit, _PATH_CHECK_SPEED))
-            moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent, memo)
+            if cfg.collider_response:  # one tracking prediction per plan, at least as fast as any asked for
+                v_up = max(v_intent, min(max(v, speed_limit), cfg.max_speed))
+            moving, swept = self.path_colliders(frame, rr.waypoints, monitor, v_intent, memo, v_up)
             extra = tuple(i for i in moving if i not in colliders)
             if extra or swept:
                 colliders = colliders + extra
@@ -258,7 +264,8 @@ class HazardMitigator:
             if answered:
                 cap = min(cfg.max_speed, env if env is not None else math.inf)
                 answer = self.collider_response(frame, rr.waypoints, monitor, leaders, answered, speed,
-                                                min(v, cap), min(max(v, speed_limit), cap), committed, memo)
+                                                min(v, cap), min(max(v, speed_limit), cap), committed, memo,
+                                                v_up)
                 if answer is not None:
                     speed, binding = answer
             elif committed == "stop" and speed > 0.0:
@@ -269,7 +276,8 @@ class HazardMitigator:
     def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
                           leaders: tuple[Leader, ...], colliders: tuple[int | str, ...], speed: float,
                           hold: float, proceed: float, committed: str | None = None,
-                          memo: dict[float, tuple[np.ndarray, ...]] | None = None) -> tuple[float, str] | None:
+                          memo: dict[float, tuple[np.ndarray, ...]] | None = None,
+                          reference: float | None = None) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
         ``colliders``, the predicted colliders the IDM does not brake for (`_answered` selects them, and
         `plan` passes what it selected): an oncoming one (`Leader.oncoming`), one that is
@@ -317,17 +325,33 @@ class HazardMitigator:
         # the rows each candidate is tested against: the answered colliders; for hold and proceed also
         # every other moving actor except a follower in the ego's lane (they do not slow for them)
         g = enlargement(cfg.enlarge_ego, cfg.horizon)
-        wide = np.concatenate([rows, self._others(ego, monitor, rows)])
+        others = self._others(ego, monitor, rows)
+        # broad phase for the others (`geometry.may_meet`): the ego's larger circumradius per frame (of the
+        # enlarged box and the own box plus margin) plus each other actor's, computed once
+        m = _SWEPT_MARGIN
+        ego_r = np.maximum(0.5 * g * math.hypot(ego.length, ego.width),
+                           0.5 * math.hypot(ego.length + 2 * m, ego.width + 2 * m))
+        reach = circumradius(hl[others], hw[others]) + ego_r
         scored: list[tuple[tuple[int, int, int], float, str]] = []
-        for cmd, label in candidates:
-            track = self._track(ego, wps, cmd, memo)
-            test = wide if label in ("hold", "proceed") else rows
-            # the enlarged (row 0) and own (row 1) box series against every tested actor, in one SAT call:
-            # (actors, 2, frames) → per series and frame, whether some tested actor meets it
-            eb = self._series(ego, track, g)
-            hit = np.asarray(obb_overlap_rows(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[test, None], ab.y[test, None],
-                                              ab.c[test, None], ab.s[test, None], hl[test, None],
-                                              hw[test, None]).any(axis=0))
+        # the fastest candidate by the tracking prediction; the others along its path at their own speeds
+        # (`_retimed`), unless this plan has predicted their speed already
+        known = memo if memo is not None else {}
+        top_speed = max(max(cmd for cmd, _ in candidates), reference if reference is not None else -math.inf)
+        tracks = [self._predicted(ego, wps, cmd, top_speed, known) for cmd, _ in candidates]
+        # the rows tested: the answered colliders, then the others that may meet the hold's or the
+        # proceed's boxes somewhere (the SAT of an other row is used for those two only)
+        near = np.zeros(others.shape[0], dtype=bool)
+        for tr in (tr for tr, (_, label) in zip(tracks, candidates, strict=True) if label in ("hold", "proceed")):
+            near |= may_meet(tr[0], tr[1], ab.x[others], ab.y[others], reach).any(axis=1)
+        test = np.concatenate([rows, others[near]])
+        # every candidate's enlarged (series 0) and own (series 1) boxes against every tested actor in one
+        # SAT call: (actors, candidates, 2, frames)
+        eb = self._series(ego, tracks, g)
+        met = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[test, None, None], ab.y[test, None, None],
+                          ab.c[test, None, None], ab.s[test, None, None], hl[test, None, None], hw[test, None, None])
+        for j, (cmd, label) in enumerate(candidates):
+            tested = met[:, j] if label in ("hold", "proceed") else met[:rows.shape[0], j]
+            hit: np.ndarray = np.asarray(tested.any(axis=0))
             first = [int(np.argmax(h)) if h.any() else never for h in hit]
             scored.append(((first[0], first[1], -int(hit[1].sum())), cmd, label))
         top = max(score for score, _, _ in scored)
@@ -371,6 +395,49 @@ class HazardMitigator:
         ax, ay = ab.x[:, 0] - ego.x, ab.y[:, 0] - ego.y
         return np.asarray((ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width))
 
+    def _predicted(self, ego: EgoState, wps: np.ndarray, speed: float, reference: float | None,
+                   memo: dict[float, tuple[np.ndarray, ...]] | None) -> tuple[np.ndarray, ...]:
+        """The ego driving ``wps`` at desired ``speed``: its tracking prediction (`_track`) if this plan has
+        made it already (``memo``) or ``reference`` is None or not faster, else `_retimed` from the
+        tracking prediction at ``reference`` (made once per plan and kept in ``memo``)."""
+        if reference is None or reference <= speed or (memo is not None and float(speed) in memo):
+            return self._track(ego, wps, speed, memo)
+        base = self._track(ego, wps, reference, memo)
+        key = -1.0 - float(reference)  # the distances the reference drives, kept beside it (speeds are ≥ 0)
+        if memo is not None and key in memo:
+            along = memo[key][0]
+        else:
+            along = np.array(self._profile(ego, reference)[1])
+            if memo is not None:
+                memo[key] = (along,)
+        return self._retimed(base, along, speed, ego)
+
+    def _profile(self, ego: EgoState, speed: float) -> tuple[list[float], list[float]]:
+        """Speeds and distances of the ego holding the desired ``speed`` (`speed_profile`, as in `_track`)."""
+        cfg = self.config
+        return speed_profile(ego.speed, speed, cfg.speed_kp, -cfg.ref_max_brake, cfg.ref_max_accel, cfg.dt,
+                             cfg.horizon)
+
+    def _retimed(self, reference: tuple[np.ndarray, ...], along: np.ndarray, speed: float,
+                 ego: EgoState) -> tuple[np.ndarray, ...]:
+        """The ego driving the path of the tracking prediction ``reference`` (made from the same state along
+        the same waypoints at a desired speed ≥ ``speed``; ``along``: the distance it has driven at each
+        frame) at desired ``speed``: its speeds and distances are the controller's own (`_profile`: the
+        longitudinal part of a tracking prediction, bit for bit), its poses those of ``reference`` at the same
+        distance driven (linear between the predicted poses, straight on beyond the last). The controller's
+        path hardly depends on the speed (pure pursuit steers by the pose alone), and this costs a fraction
+        of a tracking prediction (F-d)."""
+        speeds, dist = self._profile(ego, speed)
+        rx, ry, rth, _ = reference
+        keep = np.concatenate([[True], np.diff(along) > 0.0])  # a standstill adds no distance
+        far = 1e4  # m: beyond the reference's last pose, straight on along its heading
+        end = float(rth[-1])
+        s = np.append(along[keep], along[-1] + far)
+        x = np.interp(dist, s, np.append(rx[keep], rx[-1] + far * math.cos(end)))
+        y = np.interp(dist, s, np.append(ry[keep], ry[-1] + far * math.sin(end)))
+        th = np.interp(dist, s, np.append(rth[keep], end))
+        return x, y, th, np.array(speeds)
+
     @classmethod
     def _others(cls, ego: EgoState, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
         """The rows of the moving actors not in ``answered``, other than a follower in the ego's lane."""
@@ -378,17 +445,21 @@ class HazardMitigator:
         keep[answered] = False
         return np.flatnonzero(keep)
 
-    def _series(self, ego: EgoState, track: tuple[np.ndarray, ...], g: np.ndarray) -> Boxes:
-        """`_enlarged` (row 0; ``g`` its enlargement schedule) and `_own` (row 1) along one `_track`
-        prediction, as one series of shape (2, frames) (centres and headings broadcast, (1, frames)): the
-        collider response tests both against the same actors in one SAT call."""
-        ex, ey, eth, ev = track
+    def _series(self, ego: EgoState, tracks: list[tuple[np.ndarray, ...]], g: np.ndarray) -> Boxes:
+        """`_enlarged` (series 0; ``g`` its enlargement schedule) and `_own` (series 1) along each of the
+        ``tracks`` (`_track` predictions), as boxes of shape (tracks, 2, frames) (centres and headings
+        (tracks, 1, frames), sizes (2, frames)): the collider response tests all of them in one SAT call."""
+        ex = np.array([tr[0] for tr in tracks])[:, None]
+        ey = np.array([tr[1] for tr in tracks])[:, None]
+        eth = np.array([tr[2] for tr in tracks])[:, None]
+        ev = np.array([tr[3] for tr in tracks])[:, None]
         m = _SWEPT_MARGIN
-        hl, hw = np.empty((2, ex.shape[0])), np.empty((2, ex.shape[0]))
+        frames = ex.shape[-1]
+        hl, hw = np.empty((2, frames)), np.empty((2, frames))
         np.multiply(ego.length, g, out=hl[0])
         hl[0] *= 0.5
         hl[1] = 0.5 * (ego.length + 2 * m)
         np.multiply(ego.width, g, out=hw[0])
         hw[0] *= 0.5
         hw[1] = 0.5 * (ego.width + 2 * m)
-        return Boxes(ex[None], ey[None], eth[None], np.cos(eth)[None], np.sin(eth)[None], hl, hw, ev[None])
+        return Boxes(ex, ey, eth, np.cos(eth), np.sin(eth), hl, hw, ev)

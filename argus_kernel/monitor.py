@@ -35,7 +35,7 @@ from argus_kernel.columns import ActorColumn as Col
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import HazardFlags
 from argus_kernel.dynamics import reference_controls
-from argus_kernel.geometry import obb_overlap, obb_overlap_rows
+from argus_kernel.geometry import obb_overlap
 from argus_kernel.prediction import (
     KIND_CODES,
     Boxes,
@@ -231,7 +231,7 @@ class HazardMonitor:
         ego, actors, controls, ids, kinds, notes = self._predict(frame)
 
         # collision hazard (paper Eq. tcoll and Eq. buffer)
-        overlap = obb_overlap_rows(ego.x, ego.y, ego.c, ego.s, ego.hl, ego.hw,
+        overlap = obb_overlap(ego.x, ego.y, ego.c, ego.s, ego.hl, ego.hw,
                                    actors.x, actors.y, actors.c, actors.s, actors.hl, actors.hw)
         any_frame = overlap.any(axis=0) if len(ids) else np.zeros(cfg.horizon + 1, dtype=bool)
         c_t: int | None = None

@@ -168,3 +168,27 @@ def test_Fc_R3_commitment_rule_in_isolation() -> None:
     assert free.binding.startswith("response:stop")
     assert mit.plan(frame, result, committed="stop").binding.startswith("response:stop")
     assert mit.plan(frame, result, committed="proceed").binding.startswith("response:stop")  # no proceed here
+
+
+@pytest.mark.parametrize("speed", [0.0, 3.0, 6.0, 9.0])
+@pytest.mark.parametrize("v0", [2.0, 8.0])
+def test_Fc_R1_retimed_candidates_follow_the_tracking_prediction_of_their_own_speed(speed: float, v0: float) -> None:
+    """The response predicts its fastest candidate by the tracking prediction and the others along that
+    path at their own speeds (`_retimed`): on a path with a bend and a lane change, each must stay close to
+    the tracking prediction made at its own speed (same speeds bit for bit; poses within 0.2 m and 0.03 rad),
+    and the fastest is its own tracking prediction."""
+    mit = HazardMitigator(KernelConfig())
+    ego = EgoState(0.0, 0.0, 0.0, v0)
+    s = np.arange(1, 40) * 1.0
+    path = np.stack([s, np.where(s < 12.0, 0.0, 3.5 * (1.0 - np.cos(np.minimum(s - 12.0, 10.0) / 10.0 * np.pi)) / 2)
+                     + 0.004 * np.maximum(s - 22.0, 0.0) ** 2], axis=1)
+    wps = mit._check_points(np.vstack([[0.0, 0.0], path]))
+    reference = mit._track(ego, wps, 12.0)
+    along = np.array(mit._profile(ego, 12.0)[1])
+    got = mit._retimed(reference, along, speed, ego)
+    want = mit._track(ego, wps, speed)
+    assert np.array_equal(got[3], want[3])
+    assert float(np.max(np.hypot(got[0] - want[0], got[1] - want[1]))) < 0.2
+    assert float(np.max(np.abs(got[2] - want[2]))) < 0.03
+    same = mit._retimed(reference, along, 12.0, ego)
+    assert all(np.array_equal(p, q) for p, q in zip(same, reference, strict=True))

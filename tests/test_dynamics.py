@@ -164,3 +164,23 @@ def test_tracking_prediction_follows_the_bend_after_the_first_waypoints() -> Non
     off = [float(np.min(np.hypot(dense[:, 0] - px, dense[:, 1] - py))) for px, py in zip(x, y, strict=True)]
     assert max(off) < 0.5  # within 0.5 m of the path at every frame (the old search: 4 m off at 3 s)
     assert y[-1] > 4.0  # it turned with the bend
+
+
+@pytest.mark.parametrize("v0", [0.0, 2.0, 8.0])
+@pytest.mark.parametrize("speed", [0.0, 2.0, 3.0, 8.0, 14.0])
+def test_speed_profile_is_the_tracking_predictions_speed_bit_for_bit(v0: float, speed: float) -> None:
+    """`speed_profile` is the longitudinal part of the tracking prediction (the same `speed_control` and
+    `step_distance`); its fixed-point shortcut (speed reached exactly, or standing) changes nothing."""
+    from argus_kernel.dynamics import speed_profile
+    from argus_kernel.prediction import predict_ego_tracking
+
+    wps = _bend()
+    _, _, _, v = predict_ego_tracking(0.0, 0.0, 0.0, v0, wps, np.full(wps.shape[0], speed), 4.9, 0.05, 60,
+                                      4.0, 1.0, 0.6, -6.0, 3.0)
+    speeds, dist = speed_profile(v0, speed, 1.0, -6.0, 3.0, 0.05, 60)
+    assert np.array_equal(np.array(speeds), v)
+    assert len(dist) == 61 and dist[0] == 0.0 and all(b >= a for a, b in itertools.pairwise(dist))
+    want = [0.0]
+    for k in range(60):  # the distances of the step-by-step update, summed in the same order
+        want.append(want[-1] + step_distance(v[k], min(max(1.0 * (speed - v[k]), -6.0), 3.0), 0.05, MATH)[1])
+    assert dist == want

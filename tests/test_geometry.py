@@ -16,7 +16,7 @@ import numpy.typing as npt
 import pytest
 import shapely
 
-from argus_kernel.geometry import obb_corners, obb_intersect, obb_intersect_batch, obb_overlap, obb_overlap_rows
+from argus_kernel.geometry import obb_corners, obb_intersect, obb_intersect_batch, obb_overlap
 
 Arr = npt.NDArray[np.float64]
 GAPS = (1e-9, 1e-6, 1e-3)
@@ -403,55 +403,7 @@ def test_vectorised_form_reports_no_intersection_for_nan() -> None:
     assert not bool(obb_overlap(math.nan, 0.0, 1.0, 0.0, 2.0, 1.0, 0.0, 0.0, 1.0, 0.0, 2.0, 1.0))
 
 
-# --------------------------------------------------------------------------- the fast paths (issue 17's F-d)
-
-
-def _touching_rows(rng: np.random.Generator, rows: int, frames: int) -> tuple[Arr, Arr]:
-    """An ego series (frames, 5) and actor series (rows, frames, 5): a third of the actors far away, a
-    third near, a third placed exactly touching the ego box (corner on edge) at one frame."""
-    ego = np.empty((frames, 5))
-    ego[:, 0] = np.linspace(0.0, 30.0, frames)
-    ego[:, 1] = rng.uniform(-0.5, 0.5, frames)
-    ego[:, 2] = rng.uniform(-0.3, 0.3, frames)
-    ego[:, 3], ego[:, 4] = 4.9, 2.1
-    act = np.empty((rows, frames, 5))
-    act[..., 0] = rng.uniform(-60.0, 90.0, (rows, 1)) + np.linspace(0.0, 10.0, frames)
-    act[..., 1] = rng.uniform(-40.0, 40.0, (rows, 1))
-    act[..., 2] = rng.uniform(-math.pi, math.pi, (rows, 1))
-    act[..., 3], act[..., 4] = 4.5, 1.9
-    near = np.arange(rows) % 3 == 1
-    act[near, :, 0] = ego[None, :, 0] + rng.uniform(-6.0, 6.0, (int(near.sum()), 1))
-    act[near, :, 1] = ego[None, :, 1] + rng.uniform(-4.0, 4.0, (int(near.sum()), 1))
-    touch = np.flatnonzero(np.arange(rows) % 3 == 2)
-    for r in touch:  # axis-aligned, the actor's rear-left corner exactly on the ego's front edge at frame f
-        f = int(rng.integers(frames))
-        ego[f, 2] = 0.0
-        act[r, f, 2] = 0.0
-        act[r, f, 0] = ego[f, 0] + 0.5 * ego[f, 3] + 0.5 * act[r, f, 3]
-        act[r, f, 1] = ego[f, 1] + 0.5 * ego[f, 4] + 0.5 * act[r, f, 4] - 0.25
-    return ego, act
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_overlap_rows_broad_phase_equals_the_sat_on_every_pair(seed: int) -> None:
-    """`obb_overlap_rows` drops the rows whose circumcircles never meet the ego's: the result must be the
-    SAT's on all pairs, element for element, touching pairs included (and some rows must really be kept
-    and dropped, or the comparison proves nothing)."""
-    rng = np.random.default_rng(seed)
-    ego, act = _touching_rows(rng, 30, 61)
-    e = (ego[:, 0], ego[:, 1], np.cos(ego[:, 2]), np.sin(ego[:, 2]), ego[:, 3] / 2, ego[:, 4] / 2)
-    a = (act[..., 0], act[..., 1], np.cos(act[..., 2]), np.sin(act[..., 2]), act[..., 3] / 2, act[..., 4] / 2)
-    full = obb_overlap(*e, *a)
-    rows = obb_overlap_rows(*e, *a)
-    assert rows.shape == full.shape and np.array_equal(rows, full)
-    met = full.any(axis=1)
-    assert met.any() and not met.all()
-    # the same with a stacked (2, frames) ego series against (rows, 1, frames) actors, as the collider
-    # response calls it, and with NaN in one row (no intersection reported, as the SAT does)
-    e2 = tuple(np.stack([q, q * 1.0]) for q in e)
-    a2 = [q[:, None, :].copy() for q in a]
-    a2[0][3, 0, 5] = math.nan
-    assert np.array_equal(obb_overlap_rows(*e2, *a2), obb_overlap(*e2, *a2))
+# --------------------------------------------------------------------------- the fast paths (F-d)
 
 
 def test_few_pairs_path_equals_the_vectorised_sat() -> None:
@@ -470,3 +422,25 @@ def test_few_pairs_path_equals_the_vectorised_sat() -> None:
     # broadcast shapes on the few-pairs path: a scalar box against a column of boxes
     got = obb_overlap(0.0, 0.0, 1.0, 0.0, 2.0, 1.0, np.array([[4.0], [4.0 + 1e-9]]), 0.0, 1.0, 0.0, 2.0, 1.0)
     assert got.shape == (2, 1) and got.tolist() == [[True], [False]]  # touching meets, 1e-9 m apart does not
+
+
+def test_may_meet_is_true_wherever_the_sat_reports_a_meeting() -> None:
+    """`may_meet` (the broad phase before the SAT) may only drop pairs that do not meet: on random pairs,
+    exactly touching pairs and pairs 1e-9 m apart it is True wherever `obb_overlap` is, and it does drop
+    the pairs that are far apart."""
+    from argus_kernel.geometry import circumradius, may_meet
+
+    rng = np.random.default_rng(11)
+    a, b = _random_pairs(rng, 20000)
+    a[:, :2], a[:, 3:], b[:, 3:] = np.round(a[:, :2] * 8) / 8, np.round(a[:, 3:] * 4) / 4, np.round(b[:, 3:] * 4) / 4
+    b[::5, 0] = a[::5, 0] + 0.5 * (a[::5, 3] + b[::5, 3])  # touching along x (equal headings, same y; exact)
+    b[::5, 1], b[::5, 2], a[::5, 2] = a[::5, 1], 0.0, 0.0
+    b[1::5, 0] = a[1::5, 0] + 0.5 * (a[1::5, 3] + b[1::5, 3]) + 1e-9  # 1e-9 m apart
+    b[1::5, 1], b[1::5, 2], a[1::5, 2] = a[1::5, 1], 0.0, 0.0
+    meet = _overlap_of_boxes(a, b)
+    reach = circumradius(a[:, 3] / 2, a[:, 4] / 2) + circumradius(b[:, 3] / 2, b[:, 4] / 2)
+    maybe = may_meet(a[:, 0], a[:, 1], b[:, 0], b[:, 1], reach)
+    assert meet[::5].all() and not meet[1::5].any()
+    assert not (meet & ~maybe).any()
+    assert (~maybe).sum() > 1000  # it drops far pairs
+    assert not may_meet(0.0, 0.0, math.nan, 0.0, 5.0)
