@@ -1,6 +1,7 @@
 """Benchmark of `ArgusKernel.step` (issues 5, 21, 12): per-component (monitor, composed-safety switch and
 assumption monitors, gate, mitigator) and whole-step times with the ADS in control
-and with the mitigator in control, for 16 and 64 actors: median, p99 and worst case, against the 50 ms frame.
+and with the mitigator in control — rerouting around a parked car (MITIGATOR), and with a crossing car the collider
+response answers as well (RESPONSE) — for 16 and 64 actors: median, p99 and worst case, against the 50 ms frame.
 The cost of the composed-safety switch alone: `argus-kernel bench switch` (`benchmarks/switch.py`).
 
 Run: `argus-kernel bench kernel` or `python -m argus_kernel.benchmarks.kernel`. The per-component times come from the
@@ -30,9 +31,13 @@ FRAME_MS = 50.0
 _KEYS = ("step_ms", "monitor_ms", "composed_ms", "gate_ms", "mitigator_ms")
 
 
-def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0) -> list[Frame]:
+def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0, crossing: bool = False) -> list[Frame]:
     """A 4-lane road, the ego at 8 m/s in lane 2. `hazard`: a parked car 25 m ahead in the ego's lane, so
-    the gate takes over after l frames and the mitigator drives (reroutes around it)."""
+    the gate takes over after l frames and the mitigator drives (reroutes around it). `crossing` (with
+    `hazard`): the parked car 35 m ahead, and a car crossing the road 20 m ahead of the ego (67° to it,
+    6 m/s, from 10 m to the right) that the IDM does not brake for: the collider response (docs/mitigator.md)
+    predicts its candidates on most mitigator frames — at 64 actors, where traffic slows the plan below the
+    current speed, all four (the plan, a stop, a hold and proceeding)."""
     rng = np.random.default_rng(seed)
     bounds = (np.array([[-100.0, -5.25], [400.0, -5.25]]), np.array([[-100.0, 8.75], [400.0, 8.75]]))
     lanes = np.array([-3.5, 3.5, 7.0])  # traffic in the other lanes, same direction
@@ -45,7 +50,9 @@ def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0) -> list[Fra
         actors = [Actor(j, ActorKind.VEHICLE, float(xs[j] + vs[j] * 0.05 * t), float(ys[j]), 0.0, float(vs[j]),
                         4.9, 2.1) for j in range(n_actors)]
         if hazard:
-            actors[0] = Actor(0, ActorKind.STATIC, 25.0, 0.0, 0.0, 0.0, 4.5, 2.0)
+            actors[0] = Actor(0, ActorKind.STATIC, 35.0 if crossing else 25.0, 0.0, 0.0, 0.0, 4.5, 2.0)
+        if hazard and crossing and n_actors > 1:
+            actors[1] = Actor(1, ActorKind.VEHICLE, ego.x + 20.0, -10.0, 0.5 * math.pi - 0.45, 6.0, 4.5, 1.9)
         plan = Trajectory([(ego.x + 2.0 * (k + 1), 0.0) for k in range(20)], 8.0)
         out.append(Frame(t, ego, plan, Scene(tuple(actors), (), bounds, 13.9), NavPoint(ego.x + 35.0, 0.0, 0.0)))
     return out
@@ -55,16 +62,21 @@ def _stats(values: list[float]) -> dict[str, float]:
     return {"median": statistics.median(values), "p99": float(np.percentile(values, 99)), "max": max(values)}
 
 
+MODES = {"ADS": (False, False), "MITIGATOR": (True, False), "RESPONSE": (True, True)}  # (hazard, crossing)
+
+
 def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
-        config: KernelConfig | None = None) -> dict[str, Any]:
-    """The rows of the report (module docstring); ``config`` defaults to ``KernelConfig()``."""
+        config: KernelConfig | None = None, modes: tuple[str, ...] = tuple(MODES)) -> dict[str, Any]:
+    """The rows of the report (module docstring) for the ``modes`` (keys of `MODES`); ``config`` defaults
+    to ``KernelConfig()``."""
     cfg = config if config is not None else KernelConfig()
     result: dict[str, Any] = {"frame_ms": FRAME_MS, "repeat": repeat, "config_digest": cfg.digest(),
                               "machine": f"{platform.machine()}, Python {platform.python_version()}, "
                               f"{platform.system()}", "rows": []}
     for n in sizes:
-        for mode, hazard in (("ADS", False), ("MITIGATOR", True)):
-            sequence = _frames(n, hazard, frames)
+        for mode in modes:
+            hazard, crossing = MODES[mode]
+            sequence = _frames(n, hazard, frames, crossing=crossing)
             best: list[dict[str, float]] = [{} for _ in sequence]  # per frame: least time of each key
             in_mode = [False] * len(sequence)
             for _ in range(max(1, repeat)):
@@ -72,7 +84,7 @@ def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
                 for i, f in enumerate(sequence):
                     d = kernel.step(f)
                     # only frames in the intended mode (the first l frames of a takeover run are ADS)
-                    in_mode[i] = (d.controller is Control.MITIGATOR) == (mode == "MITIGATOR")
+                    in_mode[i] = (d.controller is Control.MITIGATOR) == (mode != "ADS")
                     for k in _KEYS:
                         if k in d.record["timings"]:
                             v = float(d.record["timings"][k])

@@ -27,7 +27,7 @@ def run(frames: int = 200, actors: int = 16, repeat: int = 3, rounds: int = 4) -
     switch_ms: dict[str, float] = {}
     for _ in range(rounds):
         for name, cfg in (("off", off), ("on", on)):
-            res = kernel_run(frames=frames, sizes=(actors,), repeat=repeat, config=cfg)
+            res = kernel_run(frames=frames, sizes=(actors,), repeat=repeat, config=cfg, modes=("ADS", "MITIGATOR"))
             for row in res["rows"]:
                 mode = row["control"]
                 med = float(row["step_ms"]["median"])

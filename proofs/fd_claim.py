@@ -16,7 +16,8 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
     from argus_kernel.benchmarks.kernel import FRAME_MS, run
 
     if progress:
-        progress("F-d: measuring ArgusKernel.step (16 and 64 actors, ADS and mitigator in control)")
+        progress("F-d: measuring ArgusKernel.step (16 and 64 actors; the ADS in control, the mitigator rerouting, "
+                 "the mitigator answering a crossing collider)")
     t0 = time.perf_counter()
     # every frame the least of five repetitions of the same deterministic computation: the worst frame of
     # the code path, without the time other processes and the scheduler add (benchmarks/kernel.py)
@@ -38,8 +39,12 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
         "machine that ran the claim; the measured values are in `measurements`",
         assumptions=["G1 as proved in this run (" + (g1.status if g1 else "not run") + ").",
                      "Timing is a measurement on this machine, not a bound: 16 and 64 actors, 80 frames per mode, "
-                     "the ADS and the mitigator in control (benchmarks/kernel.py); each frame's time is the least "
-                     "of 5 repetitions of the same computation, the worst is the maximum over the frames."],
+                     "the ADS in control (ADS), the mitigator rerouting around a parked car (MITIGATOR) and the "
+                     "mitigator also answering a crossing car with the collider response, up to four candidate "
+                     "predictions a frame (RESPONSE) (benchmarks/kernel.py); each frame's time is the least "
+                     "of 5 repetitions of the same computation, the worst is the maximum over the frames.",
+                     "Not covered: inputs the bench does not contain (hostile inputs have their own 50 ms bound, "
+                     "`argus-kernel bench hostile`), other machines, a loaded machine."],
         method="z3 (G1) + measurement (argus-kernel bench kernel)",
         details=[f"{n} actors, {c}" for n, c in sorted(rows)],
         artifacts=["benchmarks/kernel.py", "argus_kernel/kernel.py"],

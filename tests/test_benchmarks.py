@@ -15,14 +15,49 @@ from argus_kernel.rerouting import _MAX_EXPANSIONS
 
 
 def test_kernel_bench_reports_median_p99_and_max_per_mode() -> None:
-    result = kernel_bench.run(frames=12, sizes=(4,), repeat=2)
-    assert [(r["actors"], r["control"]) for r in result["rows"]] == [(4, "ADS"), (4, "MITIGATOR")]
+    result = kernel_bench.run(frames=40, sizes=(4,), repeat=2)
+    assert [(r["actors"], r["control"]) for r in result["rows"]] == [(4, "ADS"), (4, "MITIGATOR"), (4, "RESPONSE")]
     for row in result["rows"]:
         step = row["step_ms"]
         assert row["frames"] > 0 and 0.0 < step["median"] <= step["p99"] <= step["max"]
     assert result["worst_step_ms"] == max(r["step_ms"]["max"] for r in result["rows"])
     text = kernel_bench.report(result)
     assert "step p99" in text and "least of 2 repetitions" in text
+
+
+def test_Fd_kernel_bench_response_mode_runs_the_collider_response_with_all_four_candidates(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """F-d's worst step is measured over the bench's modes, so the RESPONSE mode must exercise the collider
+    response's most expensive case — four candidates (the plan, a stop, a hold and proceeding), each
+    predicted — on many of its mitigator frames."""
+    from argus_kernel import mitigator as mitigator_mod
+    from argus_kernel.control import Control
+    from argus_kernel.kernel import ArgusKernel
+
+    counts: list[int] = []
+    inside = [False]
+    response, predicted = mitigator_mod.HazardMitigator.collider_response, mitigator_mod.HazardMitigator._predicted
+
+    def spy_response(self: HazardMitigator, *args: object, **kwargs: object) -> object:
+        inside[0] = True
+        counts.append(0)
+        try:
+            return response(self, *args, **kwargs)  # type: ignore[arg-type]
+        finally:
+            inside[0] = False
+
+    def spy_predicted(self: HazardMitigator, *args: object, **kwargs: object) -> object:
+        if inside[0]:
+            counts[-1] += 1
+        return predicted(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(mitigator_mod.HazardMitigator, "collider_response", spy_response)
+    monkeypatch.setattr(mitigator_mod.HazardMitigator, "_predicted", spy_predicted)
+    kernel = ArgusKernel(KernelConfig())
+    mitigated = sum(kernel.step(frame).controller is Control.MITIGATOR
+                    for frame in kernel_bench._frames(64, True, 80, crossing=True))
+    four = sum(1 for c in counts if c >= 4)
+    assert mitigated >= 40 and four >= 20, (mitigated, four, counts)
 
 
 def test_bench_profile_prints_where_the_time_goes(capsys: pytest.CaptureFixture[str]) -> None:
