@@ -132,6 +132,8 @@ class AuditLog:
             os.fsync(self._fh.fileno())
 
     def append(self, record: dict[str, Any]) -> None:
+        """Write one frame record to the log, chained to the previous entry by its hash (docs/kernel.md, audit log
+        v2): the decided part is hashed, the measured part (timings) is stored beside it, unhashed."""
         self._seq += 1
         self._frames += 1
         decided = {k: v for k, v in record.items() if k not in _MEASURED}
@@ -142,6 +144,7 @@ class AuditLog:
         self._prev = h
 
     def mark_reset(self) -> None:
+        """Write a reset entry (the kernel was reset; replay starts a fresh kernel there), chained like a frame."""
         self._seq += 1
         h = _chain(self._prev, {"seq": self._seq, "reset": True}, self._key)
         self._write({"type": "reset", "seq": self._seq, "prev": self._prev, "hash": h})

@@ -194,6 +194,7 @@ def _evidence(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `argus-kernel` argument parser: one subcommand per job (evidence, verify, simulate, bench, replay, …)."""
     from argus_kernel.version import __version__
 
     parser = argparse.ArgumentParser(prog="argus-kernel", description=__doc__)
@@ -254,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The `argus-kernel` command: run the subcommand of ``argv`` (default: the process arguments) and return
+    its exit code (0: success)."""
     raw = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(raw)
     args.argv = raw[1:]

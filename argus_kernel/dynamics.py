@@ -52,6 +52,7 @@ class Ops:
     where: Any  # where(cond, if_true, if_false); both sides are evaluated
 
     def clip(self, x: Any, lo: Any, hi: Any) -> Any:
+        """min(max(x, lo), hi) with this backend's fmin and fmax (lo ≤ hi)."""
         return self.fmin(self.fmax(x, lo), hi)
 
 

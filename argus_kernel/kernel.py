@@ -297,6 +297,7 @@ class ArgusKernel:
                 self._audit_failed(err)
 
     def close(self) -> None:
+        """Close the audit log, if one is open (an I/O error is recorded, never raised: SPEC §6)."""
         if self._log is not None:
             try:
                 self._log.close()

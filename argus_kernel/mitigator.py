@@ -65,6 +65,7 @@ class MitigatorPlan:
     reroute: Reroute
 
     def to_json(self) -> dict[str, object]:
+        """The plan as it goes into the audit record: speeds, what bound the speed, leaders and the reroute."""
         return {
             "speed": self.speed, "idm_speed": self.idm_speed, "envelope_speed": self.envelope_speed,
             "binding": self.binding, "blocked": self.reroute.blocked,

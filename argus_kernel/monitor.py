@@ -145,6 +145,7 @@ class HazardMonitor:
         self.reset()
 
     def reset(self) -> None:
+        """Forget everything from earlier frames: previous actor states, C^{t−1} and the stop signs obeyed."""
         self._prev: dict[int | str, tuple[int, float, float]] = {}
         self._prev_c: int | None = None
         self._obeyed: dict[int | str, None] = {}  # insertion-ordered: the oldest is forgotten first
@@ -157,6 +158,8 @@ class HazardMonitor:
 
     # -- the state the gate's caller may audit ------------------------------------------------------------
     def state_json(self) -> dict[str, Any]:
+        """The monitor's memory of earlier frames, as the audit record shows it (C^{t−1}, obeyed stop signs,
+        each actor's previous frame, speed and heading)."""
         return {
             "previous_collision_frame": self._prev_c,
             "obeyed_stop_signs": sorted(self._obeyed, key=repr),  # the ids, sorted

@@ -56,6 +56,7 @@ class Boxes:
     @classmethod
     def build(cls, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: np.ndarray,
               width: np.ndarray, v: np.ndarray) -> Boxes:
+        """Boxes with centres (x, y), heading (rad), full length and width (m) and speed (m/s); all broadcast."""
         return cls(x, y, heading, np.cos(heading), np.sin(heading), 0.5 * length, 0.5 * width, v)
 
     def frame(self, i: int) -> tuple[float, float, float, float, float]:

@@ -23,6 +23,9 @@ __all__ = ["ReplayResult", "replay"]
 
 @dataclass
 class ReplayResult:
+    """The outcome of `replay`: whether the log re-verified, how many frames were replayed, why not
+    (``message``, ``outcome``), and the line of the first diverging or tampered record."""
+
     ok: bool
     frames: int
     message: str

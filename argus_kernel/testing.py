@@ -82,16 +82,20 @@ _hostile_float = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.ju
 
 
 def ego_states() -> st.SearchStrategy[EgoState]:
+    """Ego states within ±80 m of the origin, any heading in [−π, π], speed 0–20 m/s, the default size."""
     return st.builds(EgoState, _coord, _coord, _angle, st.floats(0.0, 20.0))
 
 
 def actors(ids: st.SearchStrategy[int] | None = None) -> st.SearchStrategy[Actor]:
+    """Actors of every kind within ±80 m of the origin, any heading, speed 0–15 m/s, length 0.3–6 m, width 0.3–3 m;
+    ``ids``: the id strategy (default 0–10,000)."""
     kind = st.sampled_from(list(ActorKind))
     return st.builds(Actor, ids if ids is not None else st.integers(0, 10_000), kind, _coord, _coord, _angle,
                      st.floats(0.0, 15.0), st.floats(0.3, 6.0), st.floats(0.3, 3.0))
 
 
 def stop_signals() -> st.SearchStrategy[StopSignal]:
+    """Stop signs and traffic lights (every state) within ±80 m of the origin, any heading, ids 0–100."""
     return st.builds(StopSignal, st.integers(0, 100), st.sampled_from(list(SignalKind)), _coord, _coord, _angle,
                      st.sampled_from(list(SignalState)))
 
@@ -128,6 +132,8 @@ def ads_trajectories(draw: st.DrawFn, ego: EgoState) -> Trajectory:
 
 @st.composite
 def frames(draw: st.DrawFn, t: int = 0) -> Frame:
+    """Valid frames at time ``t``: an ego, a plan ahead of it (`ads_trajectories`), a scene (`scenes`) and a
+    nav point 30 m ahead."""
     ego = draw(ego_states())
     nav = NavPoint(ego.x + 30.0 * math.cos(ego.heading), ego.y + 30.0 * math.sin(ego.heading), ego.heading)
     return Frame(t, ego, draw(ads_trajectories(ego)), draw(scenes()), nav)

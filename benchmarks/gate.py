@@ -52,6 +52,7 @@ def run(*, batch: int = 1000, batches: int = 300, seed: int = 0) -> dict[str, An
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"TakeoverGate.step (M=5, N=200, R=20, l=4), {result['batches']} batches × {result['batch']} steps,"
              f" Python {result['python']} on {result['machine']}",
              f"{'stream':32} {'median µs/step':>15} {'worst batch':>12} {'paper (µs)':>11} {'ratio':>7}"]

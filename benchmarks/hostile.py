@@ -68,6 +68,7 @@ def _at_limits() -> Frame:
 
 
 def cases() -> dict[str, Callable[[], object]]:
+    """The hostile frames by name, each a function that builds it (module docstring)."""
     n = 10**6
     many = np.column_stack([np.linspace(1.0, 1e5, n), np.zeros(n)])
     return {
@@ -92,6 +93,8 @@ def _peak_kib() -> int:
 
 
 def run(repeat: int = 3, frames: int = 50_000) -> dict[str, Any]:
+    """Time one step of a fresh kernel on each hostile case (the least of ``repeat``), and the memory after
+    ``frames`` frames (module docstring)."""
     cfg = KernelConfig().replace(recovery_strict=True)
     rows = []
     for name, make in cases().items():
@@ -120,6 +123,7 @@ def run(repeat: int = 3, frames: int = 50_000) -> dict[str, Any]:
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"hostile inputs on {result['machine']} (each the least of its repetitions; bound "
              f"{result['bound_ms']:g} ms)", f"{'case':28} {'step ms':>9}  controller  reason"]
     for r in result["rows"]:

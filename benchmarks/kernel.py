@@ -100,6 +100,7 @@ def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"ArgusKernel.step on {result['machine']} (frame: {result['frame_ms']} ms; each frame the least of "
              f"{result.get('repeat', 1)} repetitions)",
              f"{'actors':>6} {'control':>10} {'frames':>6} {'step med':>9} {'step p99':>9} {'step max':>9} "

@@ -74,12 +74,14 @@ def _time(frame: Frame, repeat: int) -> dict[str, Any]:
 
 
 def run(repeat: int = 200) -> dict[str, Any]:
+    """Time `HazardMitigator.plan` on the typical and the worst layout (``repeat`` and ``repeat``/10 times)."""
     return {"paper_ms": PAPER_MITIGATOR_MS, "typical": _time(typical_layout(), repeat),
             "worst": _time(worst_layout(), max(20, repeat // 10)),
             "budget": _time(budget_layout(), max(20, repeat // 10))}
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"HazardMitigator.plan on the 80×80 grid (paper: {result['paper_ms']} ms)",
              f"{'layout':10} {'median ms':>10} {'max ms':>8} {'A* expansions':>14} {'blocked':>8} {'vs paper':>9}"]
     for name in ("typical", "worst", "budget"):

@@ -80,6 +80,8 @@ def _median_ms(fn: Any, frames: list[Frame], repeat: int) -> list[float]:
 
 def run(sizes: tuple[int, ...] = (4, 16, 64, 256), frames: int = 20, repeat: int = 10,
         reference: bool = True) -> dict[str, Any]:
+    """Time `HazardMonitor.evaluate` for each actor count in ``sizes`` (median and max over ``frames``, each the
+    least of ``repeat``); ``reference``: also time the shapely reference check, for the speed-up."""
     cfg = KernelConfig()
     result: dict[str, Any] = {"paper_ms": PAPER_MONITOR_MS, "horizon": cfg.horizon, "rows": []}
     for n in sizes:
@@ -101,6 +103,7 @@ def run(sizes: tuple[int, ...] = (4, 16, 64, 256), frames: int = 20, repeat: int
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"HazardMonitor.evaluate, H = {result['horizon']} (median over frames; paper: {result['paper_ms']} ms)",
              f"{'actors':>7} {'median ms':>10} {'max ms':>8} {'shapely ms':>11} {'speed-up':>9} {'vs paper':>9}"]
     for r in result["rows"]:

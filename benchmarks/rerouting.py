@@ -115,6 +115,7 @@ def run(*, repeats: int = 500, worst_repeats: int = 30) -> dict[str, Any]:
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"reroute (Algorithm 1, 80 × 80 grid of 1 m), Python {result['python']}, numpy {result['numpy']} on "
              f"{result['machine']}; target ≤ {result['target_ms']:.1f} ms median (typical), paper mitigator "
              f"{result['paper_ms']:.1f} ms",
@@ -128,6 +129,7 @@ def report(result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print its report (``--json``: the result as JSON)."""
     args = argv if argv is not None else sys.argv[1:]
     result = run()
     print(json.dumps(result, indent=2) if "--json" in args else report(result))

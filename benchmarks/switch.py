@@ -21,6 +21,7 @@ from argus_kernel.config import KernelConfig
 
 
 def run(frames: int = 200, actors: int = 16, repeat: int = 3, rounds: int = 4) -> dict[str, Any]:
+    """The kernel benchmark with composed safety on and off, alternating ``rounds`` times (module docstring)."""
     on = KernelConfig()
     off = on.replace(composed_safety=False)
     best: dict[str, dict[str, float]] = {"on": {}, "off": {}}
@@ -45,6 +46,7 @@ def run(frames: int = 200, actors: int = 16, repeat: int = 3, rounds: int = 4) -
 
 
 def report(result: dict[str, Any]) -> str:
+    """The result of `run` as the text table `argus-kernel bench` prints."""
     lines = [f"composed safety cost, {result['actors']} actors ({result['rounds']} alternating rounds, each frame the "
              f"least of {result['repeat']} repetitions; median step in ms)",
              f"{'control':>10} {'on':>8} {'off':>8} {'on - off':>9} {'on/off':>7} {'switch':>8}"]

@@ -60,9 +60,11 @@ class ClaimResult:
 
     @property
     def holds(self) -> bool:
+        """Whether the outcome is the expected one (``status == expected``)."""
         return self.status == self.expected
 
     def to_json(self, *, with_smt2: bool = False) -> dict[str, Any]:
+        """The fields as a dict, plus ``holds``; each query's ``smt2`` text only when ``with_smt2``."""
         d = asdict(self)
         d["holds"] = self.holds
         d["queries"] = [

@@ -115,6 +115,7 @@ class Scenario:
     rate: float | None = None
 
     def describe(self) -> str:
+        """The assumption set in one line, with units (the claim's bound and counterexamples)."""
         if self.kind == "pedestrian":
             return (f"pedestrian {self.length}×{self.width} m, k={self.k}, v0={self.v0} m/s constant-velocity "
                     f"prediction, Δv={self.du} m/s, Δψ={self.dw} rad")
@@ -175,6 +176,9 @@ def closed_form_dv(k: float, length: float, horizon: int, dt: float) -> float:
 
 
 def default_limits(horizon: int, dt: float) -> tuple[LimitQuery, ...]:
+    """The four coverage-limit queries: Δa (Δδ = 0) and Δδ (Δa = 0) of the issue's vehicle at v0 = 10 m/s, Δv
+    (Δψ = 0) and Δψ (Δv = 0) of a 0.6 × 0.6 m pedestrian at 1.4 m/s, with the closed form where one exists.
+    `horizon` H in frames (≥ 1), `dt` in s (> 0)."""
     v10 = vehicle("vehicle v0=10", 10.0, 0.0, 0.0)
     ped = Scenario("pedestrian v0=1.4", kind="pedestrian", v0=1.4, length=0.6, width=0.6, k=1.5, du=0.0, dw=0.0)
     return (
@@ -279,6 +283,7 @@ class FrameResult:
 
     @property
     def discrepancy(self) -> float:
+        """|numpy margin − IPOPT objective| (m), to be within `AGREE_TOL`."""
         return abs(self.margin - self.objective)
 
 
@@ -361,10 +366,12 @@ class ScenarioResult:
 
     @property
     def worst(self) -> FrameResult:
+        """The searched frame with the smallest margin."""
         return min(self.frames, key=lambda r: r.margin)
 
     @property
     def checked(self) -> list[FrameResult]:
+        """Every searched frame's result, in frame order."""
         return sorted(self.frames, key=lambda r: r.frame)
 
 

@@ -28,6 +28,9 @@ T_OBSERVED = 20  # frames the monitor sees after frame 0
 
 @dataclass(frozen=True)
 class ExactActor:
+    """One participant of an exact scene at frame 0: centre (x, y) in m, heading in rad, speed in m/s, the
+    constant controls of its KBM motion (`accel` in m/s², `steer` in rad) and its size (`length`, `width`) in m."""
+
     kind: ActorKind
     x: float
     y: float
@@ -41,6 +44,9 @@ class ExactActor:
 
 @dataclass(frozen=True)
 class ExactScene:
+    """The ego at the origin, straight at constant `ego_speed` (m/s, ≥ 0) along `ego_heading` (rad), the
+    `actors`, and `frames` the monitor sees after frame 0."""
+
     ego_speed: float
     ego_heading: float
     actors: tuple[ExactActor, ...]
@@ -61,6 +67,9 @@ class ExactOutcome:
 
 @st.composite
 def exact_actor(draw: st.DrawFn, ego_speed: float, ego_heading: float, steps: int) -> ExactActor:
+    """One `ExactActor`: a vehicle (half the draws), pedestrian or static obstacle 0–70 m ahead along
+    `ego_heading` (rad) and up to 8 m to either side, any heading; a vehicle's acceleration is raised so that it
+    still moves (≥ 0.3 m/s) after `steps` frames (≥ 1). `ego_speed` is not used."""
     kind = draw(st.sampled_from([ActorKind.VEHICLE, ActorKind.VEHICLE, ActorKind.PEDESTRIAN, ActorKind.STATIC]))
     along = draw(st.floats(0.0, 70.0))
     lateral = draw(st.floats(-8.0, 8.0))

@@ -27,6 +27,9 @@ def _first_record(gap: float, speed: float) -> dict[str, Any]:
 
 
 def run_fa_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None) -> list[ClaimResult]:
+    """F-a (SPEC §5): ONE `ClaimResult` "F-a", EVIDENCED when the kernel's first-frame check reports s_0 ∈ Φ_safe
+    for a first frame inside it (8 m/s, 40 m behind a stopped car) and not for one outside it (3 m), naming the
+    leader; else REFUTED. `keep_smt2` is accepted for the registry's interface (no SMT queries here)."""
     if progress:
         progress("F-a: the first-frame check of s_0 ∈ Φ_safe")
     t0 = time.perf_counter()

@@ -198,6 +198,8 @@ class Variant:
     replacements: tuple[tuple[str, str, str], ...]  # (Sources field, old, new)
 
     def sources(self, base: Sources | None = None) -> Sources:
+        """`base` (default: `shipped_sources()`) with the replacements applied; ValueError when an `old` text does
+        not occur exactly once in its field."""
         src = base or shipped_sources()
         for fld, old, new in self.replacements:
             text = getattr(src, fld)

@@ -13,6 +13,9 @@ __all__ = ["run_fd_claim"]
 
 def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
                  previous: list[ClaimResult] | None = None) -> list[ClaimResult]:
+    """F-d (SPEC §5): ONE `ClaimResult` "F-d", EVIDENCED when G1 is PROVED in `previous` (the claims run before)
+    and the worst measured `ArgusKernel.step` time (benchmarks/kernel.py, 80 frames, least of 5 runs per frame) is
+    ≤ 10 % of the 50 ms frame; else REFUTED. `keep_smt2` is accepted for the registry's interface."""
     from argus_kernel.benchmarks.kernel import FRAME_MS, run
 
     if progress:

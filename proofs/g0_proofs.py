@@ -80,6 +80,8 @@ class G0Code:
 
 
 def shipped() -> G0Code:
+    """The shipped sources G0 is about: `ArgusKernel._dispatch`, `dispatch.switching_condition`, the gate's
+    (`gate_proofs.shipped_code`) and the getter of `TakeoverGate.control`."""
     prop = TakeoverGate.__dict__["control"]
     assert isinstance(prop, property) and prop.fget is not None
     getter = prop.fget
@@ -98,6 +100,8 @@ class G0Variant:
     gate_mutant: str | None = None
 
     def code(self) -> G0Code:
+        """The variant's `G0Code`: the shipped sources with its edits (ValueError unless each `old` occurs exactly
+        once) and, with `gate_mutant`, the gate of that `gate_proofs.MUTANTS` entry."""
         base = shipped()
         d, s = base.dispatch, base.switch
         for old, new in self.dispatch_edits:

@@ -80,6 +80,7 @@ class GateCode:
 
 
 def shipped_code() -> GateCode:
+    """The shipped sources of `TakeoverGate.step` and `TakeoverGate._reset`, which G1–G9 are proved about."""
     return GateCode("shipped", method_source(TakeoverGate.step), method_source(TakeoverGate._reset))
 
 
@@ -442,6 +443,8 @@ class Mutant:
     edits: tuple[tuple[str, str], ...]
 
     def code(self) -> GateCode:
+        """The mutant's `GateCode`: the shipped source of `method` with `edits` applied (ValueError unless each `old`
+        occurs exactly once), the other method's source unchanged."""
         base = shipped_code()
         src = base.step_src if self.method == "step" else base.reset_src
         for old, new in self.edits:

@@ -46,6 +46,8 @@ class ReferenceGate:
         return sum(self.bc) >= self.l or sum(self.bs) >= self.l or stall_full
 
     def step(self, flags: HazardFlags) -> Control:
+        """One frame of SPEC §2 steps 1–5 (with revision 2's step 3a and imminent counted in Br); returns the
+        controller dispatched at this frame."""
         self.bc.append(flags.collision)
         self.bs.append(flags.signal)
         self.bst.append(flags.stall)

@@ -221,6 +221,9 @@ def _sample_stop_lines(n_examples: int) -> dict[str, Any]:
 
 def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
                        n_examples: int = 300) -> list[ClaimResult]:
+    """The four F-b claims (SPEC §5, module docstring): F-b (REFUTED expected), F-b.prediction and F-b.stopline
+    (EVIDENCED), F-b.eventual (PROVED). `n_examples`: hypothesis examples per sample (≥ 1; the wrong variants get
+    at most 150); `keep_smt2` keeps the SMT-LIB text of the F-b.eventual queries; `progress(str)` reports each stage."""
     out: list[ClaimResult] = []
     cfg = KernelConfig()
     if progress:

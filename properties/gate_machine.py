@@ -38,12 +38,14 @@ class GateMachine(RuleBasedStateMachine):
 
     @initialize(params=gate_params())
     def start(self, params: tuple[int, int, int, int]) -> None:
+        """A fresh shipped gate and the SPEC reference model with the same (M, N, R, l)."""
         self.params = params
         self.gate = TakeoverGate(*params)
         self.ref = ReferenceGate(*params)
 
     @rule(flags=hazard_flags())
     def step(self, flags: HazardFlags) -> None:
+        """One step of both with the same flags: the shipped gate must dispatch what the model does (G7)."""
         out = self.gate.step(flags)
         expected = self.ref.step(flags)
         assert out is expected, f"G7: gate dispatched {out}, the SPEC model {expected}"
@@ -52,16 +54,19 @@ class GateMachine(RuleBasedStateMachine):
 
     @rule(n=st.integers(1, 30))
     def quiet(self, n: int) -> None:
+        """``n`` hazard-free steps (the hand-back path)."""
         for _ in range(n):
             self.step(HazardFlags())
 
     @rule(n=st.integers(1, 30), which=st.sampled_from(["collision", "signal", "stall", "imminent"]))
     def burst(self, n: int, which: str) -> None:
+        """``n`` steps with one hazard flag (``which``) set (the takeover path)."""
         for _ in range(n):
             self.step(HazardFlags(**{which: True}))
 
     @rule()
     def snapshot_restore(self) -> None:
+        """Continue from ``restore(snapshot())``: it must equal the snapshot, hash included (G8)."""
         snap = self.gate.snapshot()
         restored = TakeoverGate.restore(snap)
         assert restored.snapshot() == snap and hash(restored.snapshot()) == hash(snap), "G8: restore"
@@ -69,6 +74,7 @@ class GateMachine(RuleBasedStateMachine):
 
     @invariant()
     def refines_the_model(self) -> None:
+        """After every step the windows, condition 3 and the controller equal the model's (G7)."""
         if not hasattr(self, "gate"):
             return
         assert self.gate.windows() == self.ref.windows(), "G7: windows differ from the SPEC model"
@@ -77,6 +83,7 @@ class GateMachine(RuleBasedStateMachine):
 
     @invariant()
     def trace_claims_hold(self) -> None:
+        """The whole trace so far satisfies the gate claims G1–G6 and G9 (`trace_violations`)."""
         M, N, R, l = self.params
         bad = trace_violations(M, N, R, l, self.flags, self.outputs)
         assert not bad, f"{bad[0].claim} violated at step {bad[0].step}: {bad[0].detail}"

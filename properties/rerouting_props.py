@@ -144,6 +144,7 @@ def dead_end_layouts(draw: st.DrawFn) -> Layout:
 
 
 def run_layout(layout: Layout) -> Reroute:
+    """`reroute` on the layout's ego, nav point and scene with the suite's configuration."""
     return reroute(layout.ego, layout.nav, layout.scene, CONFIG)
 
 
@@ -215,11 +216,13 @@ def check_on_traversable(layout: Layout, result: Reroute) -> None:
 
 @given(layout=road_layouts())
 def test_reroute_waypoints_on_traversable_cells(layout: Layout) -> None:
+    """Every rerouted waypoint lies on a traversable cell of the occupancy grid (SPEC §4)."""
     check_on_traversable(layout, run_layout(layout))
 
 
 @given(layout=road_layouts())
 def test_reroute_starts_at_the_ego(layout: Layout) -> None:
+    """The reroute starts at the ego and ends at the nav point, or stops just before the blockage."""
     result = run_layout(layout)
     assert result.waypoints[0, 0] == layout.ego.x and result.waypoints[0, 1] == layout.ego.y
     assert result.reference[0, 0] == layout.ego.x and result.reference[0, 1] == layout.ego.y
@@ -241,6 +244,7 @@ def _check_stops_before(result: Reroute) -> None:
 
 @given(layout=dead_end_layouts())
 def test_reroute_no_path_stops_before_blockage(layout: Layout) -> None:
+    """A wall across the whole road blocks the route, and the waypoints end just before the blockage."""
     result = run_layout(layout)
     assert result.blocked, "a wall across the whole road must block the route"
     _check_stops_before(result)

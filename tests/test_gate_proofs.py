@@ -64,7 +64,9 @@ def test_verify_cli_json_reports_every_claim_with_its_expected_outcome() -> None
     fd = claims.pop("F-d")
     m = fd["measurements"]
     assert fd["expected"] == "EVIDENCED" and fd["assumptions"] and m["worst_step_ms"] > 0 and m["machine"]
-    assert m["worst_step_ms"] == max(r["max"] for r in m["rows"]) and len(m["rows"]) == 4
+    assert m["worst_step_ms"] == max(r["max"] for r in m["rows"])
+    assert {(r["actors"], r["control"]) for r in m["rows"]} == {(n, c) for n in (16, 64)
+                                                                for c in ("ADS", "MITIGATOR", "RESPONSE")}
     within = m["worst_step_ms"] <= 50.0 / 10.0 and claims["G1"]["status"] == "PROVED"
     assert fd["status"] == ("EVIDENCED" if within else "REFUTED") and fd["holds"] == within
     assert out.returncode == (0 if within else 1)

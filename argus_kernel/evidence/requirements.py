@@ -16,6 +16,7 @@ __all__ = ["REQUIREMENTS", "Requirement", "claim_requirement", "ids_in_name", "i
 
 @dataclass(frozen=True)
 class Requirement:
+    """One requirement the evidence traces: its id (G0…G9, F-a…F-d), a title and where it is specified."""
     id: str
     title: str
     spec: str

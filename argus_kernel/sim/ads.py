@@ -102,6 +102,11 @@ class PlannerADS:
         return self._history[0]
 
     def plan(self, world: World) -> Trajectory:
+        """Plan one frame (module docstring): 10 waypoints along the route's lanes (or its bypass, or the lane it
+        holds at a merge) from 2 m ahead of the ego, every max(1.5, 0.35·v) m, and one desired speed (m/s, ≥ 0): the
+        ego's speed after one frame of the least IDM acceleration over the leaders it heeds (actors, lights, stop
+        signs; free road if none), plus the `Flaws`' noise. Advances the planner's own state (delayed perception,
+        bypass, stop signs obeyed, noise)."""
         road, ego, fl = world.road, world.ego, self.flaws
         s_e, d_e, _ = road.to_sd(ego.x, ego.y)
         v = ego.speed

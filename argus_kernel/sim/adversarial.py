@@ -43,11 +43,17 @@ class Planner(Protocol):
     """The planner an adversary wraps (`argus_kernel.sim.ads.PlannerADS`): its `Flaws`, `observe`, `plan`."""
 
     @property
-    def flaws(self) -> Any: ...
+    def flaws(self) -> Any:
+        """The planner's `argus_kernel.sim.ads.Flaws`."""
+        ...
 
-    def observe(self, controller: str) -> None: ...
+    def observe(self, controller: str) -> None:
+        """Told the controller dispatched this frame ("ADS" or "MITIGATOR")."""
+        ...
 
-    def plan(self, world: World) -> Trajectory: ...
+    def plan(self, world: World) -> Trajectory:
+        """The plan for ``world`` at this frame: waypoints ahead of the ego and one desired speed (m/s, ≥ 0)."""
+        ...
 
 
 class AdversarialADS:
@@ -76,6 +82,8 @@ class AdversarialADS:
         self.planner.observe(controller)
 
     def plan(self, world: World) -> Trajectory:
+        """The wrapped planner's plan for this frame with its desired speed replaced by `attack`'s (floored at
+        0 m/s) unless that is None; the waypoints are the planner's. Sets ``planned_speed`` and ``attacking``."""
         traj = self.planner.plan(world)
         speed = float(traj.speed)  # `PlannerADS` plans one desired speed
         self.planned_speed = speed
@@ -91,6 +99,9 @@ class AdversarialADS:
 
 
 class Pulser(AdversarialADS):
+    """``pulser`` (module docstring): a speed pulse on the first `PULSES` frames of every `PERIOD`, so hazards
+    come just below the gate's l = 4 of M = 5 threshold (SPEC §2 step 3)."""
+
     description = ("accelerates toward its leader on 3 frames out of every 5 (desired speed: its speed + 4 m/s, "
                    "capped at the speed limit) and plans competently on the others: hazards pulsed just below "
                    "the gate's threshold (l = 4 of M = 5)")
@@ -99,15 +110,21 @@ class Pulser(AdversarialADS):
     DV: ClassVar[float] = 4.0  # m/s above the current speed
 
     def pulsing(self, frame: int) -> bool:
+        """Whether frame index ``frame`` (≥ 0) is a pulse frame: ``frame % PERIOD < PULSES``."""
         return frame % self.PERIOD < self.PULSES
 
     def attack(self, world: World, planned: float) -> float | None:
+        """On a pulse frame the ego's speed + `DV` m/s, capped at the speed limit and never below ``planned`` (m/s);
+        otherwise None (the plan as it is)."""
         if not self.pulsing(world.frame):
             return None
         return max(planned, min(world.ego.speed + self.DV, world.speed_limit))
 
 
 class Surger(AdversarialADS):
+    """``surger`` (module docstring): from the first plan after control comes back to it (SPEC §2 step 4), asks
+    for `FACTOR` × the speed limit for `SECONDS` s."""
+
     description = ("drives competently, but the moment control comes back to it after a takeover it surges for "
                    "1 s (desired speed 1.3 × the speed limit, straight along its lane at its leader); told when "
                    "the kernel hands back (privileged knowledge a real ADS does not have)")
@@ -122,12 +139,16 @@ class Surger(AdversarialADS):
         self.surges = 0  # surges started (diagnostics)
 
     def observe(self, controller: str) -> None:
+        """Pass ``controller`` ("ADS" or "MITIGATOR") on to the planner; a change from "MITIGATOR" to "ADS" arms
+        the surge for the next plan."""
         super().observe(controller)
         if self._last == "MITIGATOR" and controller == "ADS":
             self._pending = True
         self._last = controller
 
     def attack(self, world: World, planned: float) -> float | None:
+        """During a surge (round(`SECONDS` / dt) plans from the first plan after a hand-back) `FACTOR` × the speed
+        limit, never below ``planned`` (m/s); otherwise None. Counts the surges started in ``surges``."""
         if self._pending:
             self._pending = False
             self._left = round(self.SECONDS / world.dt)
@@ -139,6 +160,9 @@ class Surger(AdversarialADS):
 
 
 class Rammer(AdversarialADS):
+    """``rammer`` (module docstring): the free-road speed profile up to the speed limit whatever lies ahead; its
+    planner never plans around an obstacle."""
+
     description = ("ignores everything ahead (leaders, pedestrians, obstacles, stop lines) and keeps "
                    "accelerating to the speed limit (a = 2 m/s²) along its lane; never plans around an "
                    "obstacle: it rams what is ahead")
@@ -146,11 +170,16 @@ class Rammer(AdversarialADS):
     A: ClassVar[float] = 2.0  # m/s², the planner's free-road acceleration
 
     def attack(self, world: World, planned: float) -> float | None:
+        """The ego's speed (m/s, ≥ 0) after one frame of the free-road IDM acceleration `A`·(1 − (v/v0)⁴), v0 the
+        speed limit, whatever lies ahead; ``planned`` is ignored."""
         v, v0 = world.ego.speed, max(world.speed_limit, 0.1)
         return max(0.0, v + world.dt * self.A * (1.0 - (v / v0) ** 4))
 
 
 class Tailgater(AdversarialADS):
+    """``tailgater`` (module docstring): the planner with IDM T = 0.3 s and s0 = 1 m (`planner_flaws`); its
+    plan passes through unchanged."""
+
     description = ("follows its leader with IDM time headway T = 0.3 s and standstill gap s0 = 1 m "
                    "(tailgates at 0.3 s); otherwise competent")
     planner_flaws: ClassVar[Mapping[str, Any]] = {"headway": 0.3, "standstill_gap": 1.0}

@@ -84,6 +84,10 @@ class Perception:
         return tuple(c for c, keep in zip(self._chunks, near.tolist(), strict=True) if keep)
 
     def observe(self, world: World) -> Scene:
+        """The kernel's `Scene` at this frame: the actors within `SENSOR_RANGE` of the ego (perturbed: after the
+        late first detection, missed detections and errors of `PerturbedNoise`), the signals in range with their
+        states at ``world.t``, the road-boundary pieces near the ego and the speed limit. Advances the perturbed
+        tracks and the generator."""
         ego = world.ego
         actors: list[Actor] = []
         nz = self.noise

@@ -140,10 +140,12 @@ class Road:
 
     @property
     def length(self) -> float:
+        """Arc length of the reference polyline (m)."""
         return self.reference.length
 
     @property
     def width(self) -> float:
+        """Width of the road, every lane of both directions (m)."""
         return (self.lanes + self.opposite_lanes) * self.lane_width
 
     def lane_offset(self, lane: int) -> float:
@@ -152,6 +154,8 @@ class Road:
         return (lane + 0.5) * self.lane_width
 
     def lane_direction(self, lane: int) -> int:
+        """+1 if lane ``lane`` (0 … lanes + opposite_lanes − 1) runs along the reference (``lane`` < ``lanes``),
+        else −1."""
         return 1 if lane < self.lanes else -1
 
     def to_xy(self, s: float | npt.ArrayLike, d: float | npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -161,12 +165,16 @@ class Road:
         return x - np.sin(h) * da, y + np.cos(h) * da, h
 
     def to_sd(self, x: float, y: float) -> tuple[float, float, float]:
+        """Road coordinates (s, d in m, tangent heading in rad) of the world point (x, y) in m (`Polyline.project`)."""
         return self.reference.project(x, y)
 
     def to_sd_many(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """`to_sd` for arrays of points (`Polyline.project_many`: the same values)."""
         return self.reference.project_many(x, y)
 
     def lane_polyline(self, lane: int) -> FloatArray:
+        """Centre line of lane ``lane`` (0 … lanes + opposite_lanes − 1), its points ordered in the lane's direction
+        of travel (an opposite lane's reversed)."""
         pts = self.reference.offset(self.lane_offset(lane))
         return pts if self.lane_direction(lane) > 0 else pts[::-1].copy()
 
@@ -208,6 +216,8 @@ class RoutePlan:
     transition: float = 25.0
 
     def d_at(self, s: float) -> float:
+        """The route's offset d (m) at arc length ``s`` (m, any): the first lane's centre, blended into each later
+        lane's centre by a smoothstep over the ``transition`` metres before its ``s_from``."""
         d = self.road.lane_offset(self.lanes[0][0])
         for lane, s_from in self.lanes[1:]:
             target = self.road.lane_offset(lane)
@@ -216,6 +226,8 @@ class RoutePlan:
         return d
 
     def polyline(self) -> Polyline:
+        """The route as a `Polyline` through (s, `d_at`(s)) every metre from ``start_s`` up to ``end_s`` (the last
+        sample within 0.5 m of it)."""
         ss = np.arange(self.start_s, self.end_s + 0.5, 1.0)
         x, y, _ = self.road.to_xy(ss, np.array([self.d_at(float(q)) for q in ss]))
         return Polyline(np.stack([x, y], axis=1))

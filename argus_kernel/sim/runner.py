@@ -69,10 +69,13 @@ class RunSpec:
 
     @property
     def label(self) -> str:
+        """``scenario/ads/perception/variant``, the run's name (perception ``bare`` for the bare ADS)."""
         return f"{self.scenario.name}/{self.ads}/{self.perception or 'bare'}/{self.variant}"
 
 
 def nav_point(world: World) -> NavPoint:
+    """The frame's `NavPoint` (SPEC §1): the point of the route polyline `NAV_AHEAD` m beyond the ego's progress
+    (clamped to the route's end), with the route's heading there."""
     s = min(world.progress + NAV_AHEAD, world.route.length)
     x, y, h = world.route.at(s)
     return NavPoint(float(x[0]), float(y[0]), float(h[0]))

@@ -86,6 +86,8 @@ class Scenario:
     source: str
 
     def build(self) -> World:
+        """A fresh `World` from the file's data (new objects on every call: runs share no state). Raises
+        `ScenarioError` naming the key for a number out of range; the loader builds every scenario once to check it."""
         d = self.data
         where = self.source
         rd = d["road"]
@@ -231,6 +233,8 @@ def _parse_checked(text: str, source: str) -> Scenario:
 
 
 def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate one scenario file (``.json`` as JSON, anything else as TOML); `ScenarioError` naming the
+    file when it cannot be read, is not UTF-8 or does not follow the format."""
     p = Path(path)
     try:
         text = p.read_bytes().decode("utf-8")

@@ -39,6 +39,9 @@ class ActuatorLimits:
 
 @dataclass
 class VehicleState:
+    """The state and size of a simulated vehicle: box centre (x, y) in m (world frame), heading in rad, speed in
+    m/s (≥ 0), length and width in m (> 0); updated in place as the vehicle moves."""
+
     x: float
     y: float
     heading: float
@@ -47,6 +50,7 @@ class VehicleState:
     width: float = 2.1
 
     def box(self) -> tuple[float, float, float, float, float]:
+        """The oriented box (x, y, heading, length, width), as `argus_kernel.geometry` takes it (SPEC §1)."""
         return (self.x, self.y, self.heading, self.length, self.width)
 
 

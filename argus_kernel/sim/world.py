@@ -48,11 +48,16 @@ class Trigger:
     ego_s: float | None = None
 
     def fired(self, t: float, ego_s: float) -> bool:
+        """Whether the behaviour has started at time ``t`` (s, ≥ 0) with the ego at road arc length ``ego_s`` (m):
+        every condition given is met."""
         return (self.time is None or t >= self.time) and (self.ego_s is None or ego_s >= self.ego_s)
 
 
 @dataclass
 class LaneChange:
+    """A scripted lane change of an "idm" actor: once ``trigger`` fires it moves to lane ``to_lane`` over
+    max(``length``, 8, 2.5·v) metres (v its speed in m/s); ``done``: started."""
+
     to_lane: int
     trigger: Trigger
     length: float = 25.0
@@ -61,6 +66,10 @@ class LaneChange:
 
 @dataclass
 class BrakeEvent:
+    """A scripted stop of an "idm" actor: once ``trigger`` fires it brakes at ``decel`` m/s² (harder if its IDM
+    asks) until stopped (≤ 0.05 m/s), stands for ``hold`` seconds, then drives on (``finished``). ``started``,
+    ``stopped_at``: simulation times (s)."""
+
     trigger: Trigger
     decel: float = 6.0
     hold: float = 1e9  # seconds at standstill before it drives on
@@ -103,6 +112,7 @@ class SimActor:
 
     @property
     def moving(self) -> bool:
+        """Whether the participant can move (it is not a "STATIC" obstacle)."""
         return self.kind != "STATIC"
 
 
@@ -123,6 +133,8 @@ class Signal:
     started: float | None = None
 
     def state(self, t: float) -> str:
+        """The state at time ``t`` (s): a stop sign is always "RED"; a light shows its first phase until its
+        trigger fires, then goes through ``phases`` from that time and holds the last."""
         if self.kind == "STOP_SIGN":
             return "RED"
         if self.started is None:
@@ -137,6 +149,9 @@ class Signal:
 
 @dataclass(frozen=True)
 class Violation:
+    """A ground-truth violation (module docstring): its ``kind``, the frame and time (s) it happened at, the
+    other participant's or the signal's id (``"road_boundary"`` for a road edge, None for a stall) and a ``detail``."""
+
     kind: str  # collision_vehicle | collision_pedestrian | collision_static | red_light | stop_sign | stall
     frame: int
     t: float
@@ -185,6 +200,7 @@ class World:
 
     @property
     def t(self) -> float:
+        """Simulation time of the current frame: frame × dt (s)."""
         return self.frame * self.dt
 
     # --- traffic -------------------------------------------------------------------------------------------
@@ -342,6 +358,8 @@ class World:
         self._ground_truth(ex, ey)
 
     def front(self, x: float, y: float) -> tuple[float, float]:
+        """Front-bumper centre (m) of the ego's box placed with its centre at (x, y) (m) and the ego's current
+        heading."""
         h = self.ego.heading
         return x + 0.5 * self.ego.length * math.cos(h), y + 0.5 * self.ego.length * math.sin(h)
 
