@@ -148,9 +148,9 @@ def _simulate(args: argparse.Namespace) -> int:
     import shlex
 
     from argus_kernel.sim.ads import make_ads
-    from argus_kernel.sim.metrics import markdown
     from argus_kernel.sim.scenario import ScenarioError, load_scenarios
     from argus_kernel.sim.simulate import simulate
+    from argus_kernel.sim.tables import markdown
 
     for name in args.ads or ():
         try:

@@ -26,11 +26,11 @@ from argus_kernel.sim.metrics import (
     ASSUMPTION_IDS,
     collision_type,
     group_metrics,
-    markdown,
     summarise,
 )
 from argus_kernel.sim.runner import EVAL_CONFIG, RunSpec, run
 from argus_kernel.sim.scenario import Scenario, _parse, load_scenario
+from argus_kernel.sim.tables import markdown
 from argus_kernel.sim.world import World
 
 FOLLOW = """

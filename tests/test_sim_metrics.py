@@ -16,11 +16,11 @@ from argus_kernel.sim.metrics import (
     PENALTIES,
     f_beta,
     group_metrics,
-    markdown,
     summarise,
     takeover_accuracy,
 )
 from argus_kernel.sim.report import write_report
+from argus_kernel.sim.tables import markdown
 
 
 def viol(kind: str, frame: int = 100, *, dt: float = 0.05, controller: str = "ADS",
@@ -398,7 +398,7 @@ def test_write_report_smoke(tmp_path: Path) -> None:
 def test_do_no_harm_reports_introduced_violations_and_late_takeovers() -> None:
     """Issue 15: a kernel run's violations beyond the bare run's (per kind) are "introduced", with their
     cause; a takeover starting within a frame of a violation the bare run also has is "late"."""
-    from argus_kernel.sim.metrics import do_no_harm, markdown, summarise
+    from argus_kernel.sim.metrics import do_no_harm, summarise
 
     def run(kernel: bool, violations: list[dict[str, object]], takeovers: list[dict[str, object]]) -> dict[str, object]:
         return {"scenario": "s", "ads": "a", "seed": 0, "kernel": kernel,

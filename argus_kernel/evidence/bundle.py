@@ -253,11 +253,12 @@ def _parse_junit(path: Path) -> list[dict[str, Any]]:
 
 def _run_sim(opts: EvidenceOptions, out: Path, say: Callable[[str], None]) -> tuple[dict[str, Any], list[Any]]:
     from argus_kernel.sim.ads import ADS_NAMES
-    from argus_kernel.sim.metrics import markdown, summarise
+    from argus_kernel.sim.metrics import summarise
     from argus_kernel.sim.perception import PERCEPTION_MODES
     from argus_kernel.sim.report import write_report
     from argus_kernel.sim.scenario import load_scenarios
     from argus_kernel.sim.simulate import build_specs, run_specs
+    from argus_kernel.sim.tables import markdown
 
     names = None if opts.full else list(opts.sim_scenarios or CASE_STUDIES)
     scenarios = load_scenarios(names)

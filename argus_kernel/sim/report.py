@@ -2,7 +2,7 @@
 metrics (Argus §Evaluation: RQ1 resilience and reductions, RQ1 multi-skill SR, RQ3 takeover accuracy, RQ4
 ablation, parameter sweeps) plus a bird's-eye rollout per scenario. ``results.md`` also has the table of
 rear-end collisions and kernel assumption violations per stand-in and perception mode
-(`argus_kernel.sim.metrics.markdown`).
+(`argus_kernel.sim.tables.markdown`).
 
 The JSON and Markdown content is deterministic (sorted keys, no timestamps; the runs' own ``timing`` field is
 passed through as the simulator wrote it). Matplotlib is imported inside the plotting functions with the
@@ -18,7 +18,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from argus_kernel.sim.metrics import RATES, SCORES, markdown, summarise
+from argus_kernel.sim.metrics import RATES, SCORES, summarise
+from argus_kernel.sim.tables import markdown
 
 __all__ = ["write_report"]
 
