@@ -29,7 +29,7 @@ from argus_kernel.monitor import collision_rule
 from argus_kernel.prediction import enlargement
 from argus_kernel.scene import ActorKind
 
-__all__ = ["COUNTEREXAMPLE_SCENE", "prove_eventual_flag", "run_monitor_claims"]
+__all__ = ["ALWAYS_RULE_MUTANT", "COUNTEREXAMPLE_SCENE", "prove_eventual_flag", "run_monitor_claims"]
 
 # Found by `properties.monitor_props` (hypothesis, derandomised); floats are exact reprs.
 COUNTEREXAMPLE_SCENE: dict[str, Any] = {
@@ -141,12 +141,25 @@ def prove_eventual_flag(source: str | None = None, horizon: int = 60, keep_smt2:
             return False, cex
         if res != z3.unsat:
             return False, {"span": n, "answer": str(res)}
-    # non-vacuity: the exception (continuous contact, no flag) is reachable
+        # non-vacuity: the premise (F-b.prediction and no flag on the span) is satisfiable, so the
+        # implication says something (the exception it allows, continuous contact, is reachable)
+        premise_solver = z3.Solver()
+        premise_solver.add(*premise, *no_flag)
+        t0 = time.perf_counter()
+        reach = premise_solver.check()
+        queries.append(SmtQuery(f"F-b.eventual span {n} premise satisfiable", str(reach), time.perf_counter() - t0,
+                                smt2_of(premise_solver) if keep_smt2 else ""))
+        if reach != z3.sat:
+            return False, {"span": n, "vacuous": True, "answer": str(reach)}
     return True, None
 
 
 #: A deliberately wrong rule (strict inequality) that the F-b.eventual proof must reject.
 STRICT_RULE_MUTANT = method_source(collision_rule).replace("if c <= prev:", "if c < prev:")
+#: A rule that flags whenever a collision is predicted: with it no run of the premise has no flag, so the
+#: implication would hold vacuously; the non-vacuity check must reject it.
+ALWAYS_RULE_MUTANT = method_source(collision_rule).replace("if not has_prev:\n        return True\n    if c <= prev:",
+                                                           "if not has_prev:\n        return True\n    if True:")
 
 
 def _front_crosses(ex: Any, ey: Any, eth: Any, half_length: float, half_width: float, line: tuple[float, ...],
@@ -328,8 +341,9 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
     queries: list[SmtQuery] = []
     proved, cex_ev = prove_eventual_flag(horizon=cfg.horizon, keep_smt2=keep_smt2, queries=queries)
     mutant_proved, mutant_cex = prove_eventual_flag(STRICT_RULE_MUTANT, horizon=8)
+    vacuous_proved, vacuous_why = prove_eventual_flag(ALWAYS_RULE_MUTANT, horizon=8)
     exact_now = bool(math.isclose(float(enlargement(2.0, cfg.horizon)[0]), 1.0))
-    ok = proved and not mutant_proved and exact_now
+    ok = proved and not mutant_proved and not vacuous_proved and exact_now
     status = "PROVED" if ok else ("REFUTED" if cex_ev else "UNKNOWN")
     out.append(ClaimResult(
         id="F-b.eventual", statement="Given F-b.prediction, the collision flag is set at some frame in [t_p, j] "
@@ -342,7 +356,11 @@ def run_monitor_claims(*, keep_smt2: bool = False, progress: Callable[[str], Non
         method="z3 on the translated source of argus_kernel.monitor.collision_rule",
         counterexamples=([{"variant": "strict rule c < prev", **(mutant_cex or {})}] if mutant_cex else []),
         details=["The wrong variant 'C^t < C^{t−1}' is rejected with a counterexample."
-                 if not mutant_proved else "The wrong variant was NOT rejected: proof too weak."],
+                 if not mutant_proved else "The wrong variant was NOT rejected: proof too weak.",
+                 "Non-vacuity: for every span the premise (F-b.prediction and no flag) is satisfiable (z3 'sat', "
+                 "the queries '… premise satisfiable'); a rule that flags every predicted collision, whose premise "
+                 "is unsatisfiable, is " + ("rejected as vacuous." if not vacuous_proved and vacuous_why
+                                            and vacuous_why.get("vacuous") else "NOT rejected: check too weak.")],
         queries=queries, artifacts=["argus_kernel/monitor.py", "proofs/monitor_claims.py"],
     ))
     return out
