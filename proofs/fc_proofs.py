@@ -39,6 +39,7 @@ from typing import Any
 
 import z3
 from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.intervals import INTERVAL_OPS, Interval, interval, interval_max, interval_min
 from argus_kernel.proofs.translate import TranslationError, method_source, translate
 
 from argus_kernel import envelope as envelope_module
@@ -915,140 +916,25 @@ def plant_cross_check(samples: int = 2000, seed: int = 7) -> dict[str, Any]:
             "ok": worst_p < 1e-9 and worst_a < 1e-9}
 
 
-# --- rigorous interval replay (outward-rounded rationals) -------------------------------------------------
-
-_GRID = 1 << 120
-
-
-def _down(x: Fraction) -> Fraction:
-    return Fraction(math.floor(x * _GRID), _GRID)
-
-
-def _up(x: Fraction) -> Fraction:
-    return Fraction(math.ceil(x * _GRID), _GRID)
-
-
-class _Tri:
-    """A comparison of intervals: True, False or undecided."""
-
-    def __init__(self, value: bool | None) -> None:
-        self.value = value
-
-
-def _iv(x: Any) -> _Iv:
-    return x if isinstance(x, _Iv) else _Iv(Fraction(x), Fraction(x))
-
-
-class _Iv:
-    """A closed interval [lo, hi] of rationals, every operation rounded outward to 2^-120."""
-
-    __slots__ = ("hi", "lo")
-
-    def __init__(self, lo: Fraction, hi: Fraction, *, exact: bool = False) -> None:
-        self.lo, self.hi = (lo, hi) if exact else (_down(lo), _up(hi))
-
-    def __add__(self, o: Any) -> _Iv:
-        o = _iv(o)
-        return _Iv(self.lo + o.lo, self.hi + o.hi)
-
-    __radd__ = __add__
-
-    def __neg__(self) -> _Iv:
-        return _Iv(-self.hi, -self.lo, exact=True)
-
-    def __sub__(self, o: Any) -> _Iv:
-        return self + (-_iv(o))
-
-    def __rsub__(self, o: Any) -> _Iv:
-        return _iv(o) + (-self)
-
-    def __mul__(self, o: Any) -> _Iv:
-        o = _iv(o)
-        ps = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi]
-        return _Iv(min(ps), max(ps))
-
-    __rmul__ = __mul__
-
-    def __truediv__(self, o: Any) -> _Iv:
-        o = _iv(o)
-        if o.lo <= 0 <= o.hi:
-            raise ZeroDivisionError("interval divisor contains 0")
-        return self * _Iv(1 / o.hi, 1 / o.lo)
-
-    def __rtruediv__(self, o: Any) -> _Iv:
-        return _iv(o) / self
-
-    def __pow__(self, k: Any) -> _Iv:
-        n = int(k)
-        if n != k or n < 0:
-            raise ValueError("integer powers only")
-        if n % 2 == 1 or self.lo >= 0:  # monotone
-            return _Iv(self.lo ** n, self.hi ** n)
-        if self.hi <= 0:
-            return _Iv(self.hi ** n, self.lo ** n)
-        return _Iv(Fraction(0), max(self.lo ** n, self.hi ** n))
-
-    def __lt__(self, o: Any) -> _Tri:
-        o = _iv(o)
-        return _Tri(True if self.hi < o.lo else (False if self.lo >= o.hi else None))
-
-    def mid(self) -> float:
-        return float((self.lo + self.hi) / 2)
-
-
-def _iv_sqrt(x: Any) -> _Iv:
-    x = _iv(x)
-    lo = Fraction(math.isqrt(math.floor(x.lo * _GRID * _GRID)), _GRID)
-    hi = Fraction(math.isqrt(math.ceil(x.hi * _GRID * _GRID)) + 1, _GRID)
-    return _Iv(lo, hi, exact=True)
-
-
-def _iv_min(a: Any, b: Any) -> _Iv:
-    a, b = _iv(a), _iv(b)
-    return _Iv(min(a.lo, b.lo), min(a.hi, b.hi), exact=True)
-
-
-def _iv_max(a: Any, b: Any) -> _Iv:
-    a, b = _iv(a), _iv(b)
-    return _Iv(max(a.lo, b.lo), max(a.hi, b.hi), exact=True)
-
-
-def _iv_where(c: Any, a: Any, b: Any) -> _Iv:
-    if isinstance(c, _Tri) and c.value is not None:
-        return _iv(a) if c.value else _iv(b)
-    if isinstance(c, bool):
-        return _iv(a) if c else _iv(b)
-    a, b = _iv(a), _iv(b)
-    return _Iv(min(a.lo, b.lo), max(a.hi, b.hi), exact=True)
-
-
-def _iv_unsupported(*_a: Any) -> Any:
-    raise TypeError("not needed by idm_acceleration / step_distance")
-
-
-_IV_OPS = Ops("interval", _iv_unsupported, _iv_unsupported, _iv_unsupported, _iv_unsupported, _iv_sqrt,
-              _iv_unsupported, _iv_min, _iv_max, _iv_where)
-
-
 def replay_intervals(v: float, gap: float, v_lead: float, u0: float, leader_acc: list[float], *, v0: float,
-                     prm: EnvelopeParams = ENVELOPE) -> list[tuple[_Iv, _Iv, _Iv]]:
+                     prm: EnvelopeParams = ENVELOPE) -> list[tuple[Interval, Interval, Interval]]:
     """The raw-IDM closed loop of `replay_floats` in exact interval arithmetic through the shipped
     `idm_acceleration` and `step_distance` (floats read as their exact rationals): (v, gap, v_lead) per frame."""
-    V, G, L, U = _iv(v), _iv(gap), _iv(v_lead), _iv(u0)
+    V, G, L, U = interval(v), interval(gap), interval(v_lead), interval(u0)
     out = [(V, G, L)]
     dt = Fraction(prm.dt)
     for al in leader_acc:
-        a = paper_idm(V, G, V - L, v0, _IV_OPS)
-        c = _iv_max(_iv(0), V + dt * a)
-        V1, D = step_distance(V, U, dt, _IV_OPS)
-        L1, DL = step_distance(L, Fraction(al), dt, _IV_OPS)
-        G, V, L = G + DL - D, _iv(V1), _iv(L1)
-        U = _iv_min(_iv_max((c - V) / dt, -Fraction(prm.b_phys)), Fraction(prm.a_max))
+        a = paper_idm(V, G, V - L, v0, INTERVAL_OPS)
+        c = interval_max(interval(0), V + dt * a)
+        V1, D = step_distance(V, U, dt, INTERVAL_OPS)
+        L1, DL = step_distance(L, Fraction(al), dt, INTERVAL_OPS)
+        G, V, L = G + DL - D, interval(V1), interval(L1)
+        U = interval_min(interval_max((c - V) / dt, -Fraction(prm.b_phys)), Fraction(prm.a_max))
         out.append((V, G, L))
     return out
 
 
-def _unavoidable(states: list[tuple[_Iv, _Iv, _Iv]], leader_acc: list[float], prm: EnvelopeParams,
+def _unavoidable(states: list[tuple[Interval, Interval, Interval]], leader_acc: list[float], prm: EnvelopeParams,
                  queries: list[SmtQuery], keep_smt2: bool) -> dict[str, Any] | None:
     """z3: the first frame j at which the leader stands (and stays: no positive acceleration later) and
     every state in the interval box has gap < v²/(2·b_phys): no ego braking ≤ b_phys avoids the collision."""
