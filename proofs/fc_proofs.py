@@ -41,6 +41,7 @@ import z3
 from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
 from argus_kernel.proofs.intervals import INTERVAL_OPS, Interval, interval, interval_max, interval_min
 from argus_kernel.proofs.translate import TranslationError, method_source, translate
+from argus_kernel.proofs.units import ACC, LEN, TIME, VEL, Dim, dimension_check, numeral
 
 from argus_kernel import envelope as envelope_module
 from argus_kernel.config import IDM_GAP_KINDS, KernelConfig
@@ -231,100 +232,14 @@ VARIANTS: tuple[Variant, ...] = (
 # helpers: rationals, dimensions, one proof context
 # ----------------------------------------------------------------------------------------------------------
 
-LEN, TIME, VEL, ACC = (1, 0), (0, 1), (1, -1), (1, -2)
-_Dim = tuple[int, int]
-
-
 def _q(x: float | int | str | Fraction) -> Any:
     """Exact z3 rational (a float is taken at its exact binary value)."""
     f = Fraction(x)
     return z3.RealVal(f"{f.numerator}/{f.denominator}")
 
 
-def _num(v: Any) -> float:
-    if z3.is_rational_value(v):
-        return float(Fraction(v.numerator_as_long(), v.denominator_as_long()))
-    if z3.is_algebraic_value(v):
-        return float(Fraction(v.approx(20).as_fraction()))
-    if z3.is_int_value(v):
-        return float(v.as_long())
-    if z3.is_true(v) or z3.is_false(v):
-        return float(z3.is_true(v))
-    raise TypeError(f"not a numeral: {v}")
-
-
 _NUM_CONSTS: dict[str, Any] = {"_HALF": _q(envelope_module._HALF), "_ZERO": _q(envelope_module._ZERO),
                                "_SLACK": _q(envelope_module._SLACK)}
-
-_BOOL = "bool"
-
-
-def dimension_check(formulas: list[Any], dims: dict[str, _Dim]) -> str | None:
-    """None if every formula is dimensionally consistent, else the first offending subterm.
-
-    Variables carry (length, time) exponents; non-zero numerals are dimensionless, 0 takes any dimension;
-    +, −, comparisons and if-then-else need like dimensions, * adds them. A consistent formula keeps its
-    truth value under x → λ^l σ^t x for all λ, σ > 0 (each atom is multiplied by one positive factor).
-    """
-    memo: dict[int, Any] = {}
-
-    def unify(a: Any, b: Any, e: Any) -> Any:
-        if a is None:
-            return b
-        if b is None or a == b:
-            return a
-        raise TranslationError(f"dimensions {a} and {b} in {str(e)[:200]}")
-
-    def go(e: Any) -> Any:
-        key = e.get_id()
-        if key in memo:
-            return memo[key]
-        res: Any
-        if z3.is_rational_value(e) or z3.is_int_value(e) or z3.is_algebraic_value(e):
-            res = None if (not z3.is_algebraic_value(e) and _num(e) == 0.0) else (0, 0)
-        elif z3.is_true(e) or z3.is_false(e):
-            res = _BOOL
-        elif z3.is_const(e) and e.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            if z3.is_bool(e):
-                res = _BOOL
-            elif str(e) in dims:
-                res = dims[str(e)]
-            else:
-                raise TranslationError(f"no dimension for {e}")
-        else:
-            k = e.decl().kind()
-            ch = [go(c) for c in e.children()]
-            if k in (z3.Z3_OP_AND, z3.Z3_OP_OR, z3.Z3_OP_NOT, z3.Z3_OP_IMPLIES, z3.Z3_OP_XOR):
-                res = _BOOL
-            elif k in (z3.Z3_OP_LE, z3.Z3_OP_LT, z3.Z3_OP_GE, z3.Z3_OP_GT, z3.Z3_OP_EQ, z3.Z3_OP_DISTINCT):
-                d: Any = None
-                for c in ch:
-                    if c != _BOOL:
-                        d = unify(d, c, e)
-                res = _BOOL
-            elif k in (z3.Z3_OP_ADD, z3.Z3_OP_SUB):
-                d = None
-                for c in ch:
-                    d = unify(d, c, e)
-                res = d
-            elif k in (z3.Z3_OP_UMINUS, z3.Z3_OP_TO_REAL):
-                res = ch[0]
-            elif k == z3.Z3_OP_MUL:
-                res = None if any(c is None for c in ch) else (sum(c[0] for c in ch), sum(c[1] for c in ch))
-            elif k == z3.Z3_OP_ITE:
-                res = unify(ch[1], ch[2], e)
-            else:
-                raise TranslationError(f"operator {e.decl()} not covered by the dimension check")
-        memo[key] = res
-        return res
-
-    try:
-        for f in formulas:
-            go(f)
-    except TranslationError as exc:
-        return str(exc)
-    return None
-
 
 def _fn_params(source: str) -> tuple[list[str], list[str]]:
     fn = next(n for n in ast.parse(source).body if isinstance(n, ast.FunctionDef))
@@ -334,7 +249,7 @@ def _fn_params(source: str) -> tuple[list[str], list[str]]:
 class _Ctx:
     """Symbolic parameters, the translation of sources, fresh variables and their dimensions."""
 
-    PARAMS: tuple[tuple[str, _Dim], ...] = (("dt", TIME), ("b_ego", ACC), ("B_lead", ACC), ("b_phys", ACC),
+    PARAMS: tuple[tuple[str, Dim], ...] = (("dt", TIME), ("b_ego", ACC), ("B_lead", ACC), ("b_phys", ACC),
                                            ("a_max", ACC), ("margin", LEN))
 
     def __init__(self, src: Sources, tag: str, *, normalized: bool) -> None:
@@ -342,13 +257,13 @@ class _Ctx:
         self.tag = tag
         self.side: list[Any] = []
         self.obligations: list[Any] = []
-        self.dims: dict[str, _Dim] = {}
+        self.dims: dict[str, Dim] = {}
         self.roots: list[Any] = []
         self.p = {n: self.var(n, d) for n, d in self.PARAMS}
         self.normal = [self.p["dt"] == _q("1/20"), self.p["b_ego"] == 8] if normalized else []
         self.domain = self.fn(src.domain, {})
 
-    def var(self, name: str, dim: _Dim) -> Any:
+    def var(self, name: str, dim: Dim) -> Any:
         x = z3.Real(f"{self.tag}.{name}")
         self.dims[str(x)] = dim
         return x
@@ -466,7 +381,7 @@ class _Query:
     normalized: bool
     premise: list[Any]
     goal: Any  # proved when premise ∧ ¬goal is unsat
-    dims: dict[str, _Dim]
+    dims: dict[str, Dim]
     show: dict[str, Any]  # variables to report in a counterexample
     normal: list[Any]  # dt = 1/20, b_ego = 8 when normalised (exempt from the dimension check)
 
@@ -622,7 +537,7 @@ def _run(q: _Query, queries: list[SmtQuery], keep_smt2: bool, *, timeout_ms: int
         model: dict[str, float] = {}
         for k, x in q.show.items():
             try:
-                model[k] = _num(m.eval(x, model_completion=True))
+                model[k] = numeral(m.eval(x, model_completion=True))
             except TypeError:
                 model[k] = float("nan")
         return "sat", model
@@ -705,7 +620,7 @@ def _solve(name: str, formulas: list[Any], queries: list[SmtQuery], keep_smt2: b
     queries.append(SmtQuery(name, str(res), time.perf_counter() - t0, smt2_of(s) if keep_smt2 else ""))
     if res == z3.sat and show:
         m = s.model()
-        return "sat", {k: _num(m.eval(x, model_completion=True)) for k, x in show.items()}
+        return "sat", {k: numeral(m.eval(x, model_completion=True)) for k, x in show.items()}
     return str(res), None
 
 

@@ -50,6 +50,7 @@ from argus_kernel.proofs import fc_proofs as fc
 from argus_kernel.proofs import gate_proofs as gp
 from argus_kernel.proofs.claims import ClaimResult, SmtQuery, smt2_of
 from argus_kernel.proofs.translate import TranslationError, merge_state, method_source, translate
+from argus_kernel.proofs.units import LEN, VEL, dimension_check, numeral
 
 from argus_kernel import dispatch as dispatch_module
 from argus_kernel.config import KernelConfig
@@ -157,8 +158,8 @@ def _consts() -> dict[str, Any]:
 def _compose(code: G0Code, M: int, tag: str) -> _Composed:
     """The dispatch of one kernel step on symbolic inputs, gate state and envelope (module docstring)."""
     ctx = fc._Ctx(fc.shipped_sources(), tag, normalized=True)
-    env_v = ctx.var("envelope", fc.VEL)
-    ads_cmd, plan_cmd = ctx.var("ads_command", fc.VEL), ctx.var("plan_command", fc.VEL)
+    env_v = ctx.var("envelope", VEL)
+    ads_cmd, plan_cmd = ctx.var("ads_command", VEL), ctx.var("plan_command", VEL)
     errors, plan_ok = z3.Bool(f"{tag}.input_errors"), z3.Bool(f"{tag}.plan_usable")
     c, s, st, im = (z3.Bool(f"{tag}.{n}") for n in ("collision", "signal", "stall", "imminent"))
     N, R, l = gp._params(f"_{tag}")
@@ -209,7 +210,7 @@ def _compose(code: G0Code, M: int, tag: str) -> _Composed:
 
 def _decide(name: str, formulas: list[Any], normal: list[Any], dims: dict[str, Any], show: dict[str, Any],
             queries: list[SmtQuery], keep_smt2: bool) -> tuple[str, dict[str, float] | None]:
-    bad = fc.dimension_check(formulas, dims)
+    bad = dimension_check(formulas, dims)
     if bad is not None:
         queries.append(SmtQuery(name, f"dimension: {bad}", 0.0))
         return f"dimension: {bad}", None
@@ -225,7 +226,7 @@ def _decide(name: str, formulas: list[Any], normal: list[Any], dims: dict[str, A
     model: dict[str, float] = {}
     for k, x in show.items():
         val = m.eval(x, model_completion=True)
-        model[k] = float(z3.is_true(val)) if z3.is_bool(val) else fc._num(val)
+        model[k] = float(z3.is_true(val)) if z3.is_bool(val) else numeral(val)
     return "sat", model
 
 
@@ -287,10 +288,10 @@ def state_only_counterexample(*, keep_smt2: bool = False,
     queries = queries if queries is not None else []
     c = fc._Ctx(fc.shipped_sources(), "G0so", normalized=True)
     v, g, vl, u0, rng = fc._state(c)
-    env_v, cmd = c.var("envelope", fc.VEL), c.var("command", fc.VEL)
+    env_v, cmd = c.var("envelope", VEL), c.var("command", VEL)
     v1, d1 = c.step(v, u0, c.p["dt"], "ego")
     u1 = c.actuator(cmd, v1, "u1")
-    g1, vl1 = c.var("gap1", fc.LEN), c.var("v_lead1", fc.VEL)
+    g1, vl1 = c.var("gap1", LEN), c.var("v_lead1", VEL)
     prem = [c.domain, *rng, c.J(v, g, vl, u0), c.admissible(env_v, c.radicand(v, g, vl)), cmd >= 0, cmd <= env_v,
             vl1 >= 0, g1 >= c.p["margin"], c.base(g1, vl1) >= c.base(g, vl) - 8 * c.p["b_ego"] * c.p["B_lead"] * d1,
             *c.side,
