@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -50,6 +50,15 @@ _SWEPT_MARGIN = 0.15  # m around the ego's own box in the swept check against st
 _SWITCH_FRAMES = 3  # frames of later first contact it takes the collider response to leave a committed candidate
 _GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static", "blockage": "static",
              "stop_sign": "stop_sign", "red_light": "red_light"}
+
+
+@dataclass
+class _Predictions:
+    """The ego predictions of one plan along its path (the same ego state and waypoints): the tracking
+    predictions by desired speed, and the distance each of them has driven at every frame (`_predicted`)."""
+
+    tracks: dict[float, tuple[np.ndarray, ...]] = field(default_factory=dict)
+    driven: dict[float, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -153,18 +162,18 @@ class HazardMitigator:
         return wps
 
     def _track(self, ego: EgoState, wps: np.ndarray, speed: float,
-               memo: dict[float, tuple[np.ndarray, ...]] | None = None) -> tuple[np.ndarray, ...]:
+               memo: _Predictions | None = None) -> tuple[np.ndarray, ...]:
         """The ego predicted driving ``wps`` at desired ``speed`` (mode "tracking", SPEC §3). ``memo``: the
         predictions already made in this plan for the same ego and ``wps``, by speed (the path check and
         the collider response's candidates often ask for the same speed; the arrays are not modified)."""
-        if memo is not None and float(speed) in memo:
-            return memo[float(speed)]
+        if memo is not None and float(speed) in memo.tracks:
+            return memo.tracks[float(speed)]
         cfg = self.config
         track = predict_ego_tracking(ego.x, ego.y, ego.heading, ego.speed, wps, np.full(wps.shape[0], speed),
                                      ego.length, cfg.dt, cfg.horizon, cfg.pp_lookahead, cfg.speed_kp,
                                      cfg.max_steer, -cfg.ref_max_brake, cfg.ref_max_accel)
         if memo is not None:
-            memo[float(speed)] = track
+            memo.tracks[float(speed)] = track
         return track
 
     @staticmethod
@@ -173,9 +182,13 @@ class HazardMitigator:
         the collider response compares candidates by it (enlarged boxes of a crossing car and of the ego meet
         for every candidate alike)."""
         ex, ey, eth, ev = track
-        m = _SWEPT_MARGIN
-        return Boxes.build(ex, ey, eth, np.full_like(ex, ego.length + 2 * m), np.full_like(ex, ego.width + 2 * m),
-                           ev)
+        length, width = HazardMitigator._own_size(ego)
+        return Boxes.build(ex, ey, eth, np.full_like(ex, length), np.full_like(ex, width), ev)
+
+    @staticmethod
+    def _own_size(ego: EgoState) -> tuple[float, float]:
+        """Length and width of the ego's own box plus ``_SWEPT_MARGIN`` all round (`_own`, `_series`)."""
+        return ego.length + 2 * _SWEPT_MARGIN, ego.width + 2 * _SWEPT_MARGIN
 
     def _enlarged(self, ego: EgoState, track: tuple[np.ndarray, ...]) -> Boxes:
         """The ego's enlarged boxes (paper's enlargement schedule) along a `_track` prediction."""
@@ -184,7 +197,7 @@ class HazardMitigator:
         return Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
 
     def path_colliders(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
-                       v_intent: float, memo: dict[float, tuple[np.ndarray, ...]] | None = None,
+                       v_intent: float, memo: _Predictions | None = None,
                        reference: float | None = None) -> tuple[tuple[int | str, ...], tuple[Leader, ...]]:
         """The ego predicted driving the rerouted ``waypoints`` at ``v_intent`` (mode "tracking"). Returns
         (1) the moving actors whose predicted boxes (the monitor's, enlarged) meet the enlarged ego boxes,
@@ -246,8 +259,7 @@ class HazardMitigator:
         colliders = monitor.colliders + tuple(i for i in held if i not in monitor.colliders and i in present)
         cache: dict[str, Any] = {}  # one path frame and projection for both leader searches of this plan
         v_up: float | None = None  # the speed of the plan's one tracking prediction (`_predicted`)
-        # tracking predictions along rr.waypoints by speed (and, at −1 − speed, the distances one drives)
-        memo: dict[float, tuple[np.ndarray, ...]] = {}
+        memo = _Predictions()  # the ego predictions along rr.waypoints
         leaders = self._leaders(frame, rr, monitor, colliders, cache, v)
         speed, idm_speed, env, binding = self.speed(v, leaders, speed_limit, observed)
         if cfg.mitigator_path_colliders and monitor.actor_ids:
@@ -277,7 +289,7 @@ class HazardMitigator:
     def collider_response(self, frame: Frame, waypoints: np.ndarray, monitor: MonitorResult,
                           leaders: tuple[Leader, ...], colliders: tuple[int | str, ...], speed: float,
                           hold: float, proceed: float, committed: str | None = None,
-                          memo: dict[float, tuple[np.ndarray, ...]] | None = None,
+                          memo: _Predictions | None = None,
                           reference: float | None = None) -> tuple[float, str] | None:
         """docs/mitigator.md "Collider response" (issue 15; `KernelConfig.collider_response`): the answer to
         ``colliders``, the predicted colliders the IDM does not brake for (`_answered` selects them, and
@@ -327,27 +339,23 @@ class HazardMitigator:
         # every other moving actor except a follower in the ego's lane (they do not slow for them)
         g = enlargement(cfg.enlarge_ego, cfg.horizon)
         others = self._others(ego, monitor, rows)
-        # broad phase for the others (`geometry.may_meet`): the ego's larger circumradius per frame (of the
-        # enlarged box and the own box plus margin) plus each other actor's, computed once
-        m = _SWEPT_MARGIN
-        ego_r = np.maximum(0.5 * g * math.hypot(ego.length, ego.width),
-                           0.5 * math.hypot(ego.length + 2 * m, ego.width + 2 * m))
-        reach = circumradius(hl[others], hw[others]) + ego_r
         scored: list[tuple[tuple[int, int, int], float, str]] = []
         # the fastest candidate by the tracking prediction; the others along its path at their own speeds
         # (`_retimed`), unless this plan has predicted their speed already
-        known = memo if memo is not None else {}
+        known = memo if memo is not None else _Predictions()
         top_speed = max(max(cmd for cmd, _ in candidates), reference if reference is not None else -math.inf)
         tracks = [self._predicted(ego, wps, cmd, top_speed, known) for cmd, _ in candidates]
+        # every candidate's enlarged (series 0) and own (series 1) boxes
+        eb = self._series(ego, tracks, g)
         # the rows tested: the answered colliders, then the others that may meet the hold's or the
-        # proceed's boxes somewhere (the SAT of an other row is used for those two only)
+        # proceed's boxes somewhere (`geometry.may_meet`, by the ego's larger circumradius per frame plus
+        # each other actor's; the SAT of an other row is used for those two only)
+        reach = circumradius(hl[others], hw[others]) + circumradius(eb.hl, eb.hw).max(axis=0)
         near = np.zeros(others.shape[0], dtype=bool)
         for tr in (tr for tr, (_, label) in zip(tracks, candidates, strict=True) if label in ("hold", "proceed")):
             near |= may_meet(tr[0], tr[1], ab.x[others], ab.y[others], reach).any(axis=1)
         test = np.concatenate([rows, others[near]])
-        # every candidate's enlarged (series 0) and own (series 1) boxes against every tested actor in one
-        # SAT call: (actors, candidates, 2, frames)
-        eb = self._series(ego, tracks, g)
+        # against every tested actor in one SAT call: (actors, candidates, 2, frames)
         met = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[test, None, None], ab.y[test, None, None],
                           ab.c[test, None, None], ab.s[test, None, None], hl[test, None, None], hw[test, None, None])
         for j, (cmd, label) in enumerate(candidates):
@@ -397,20 +405,18 @@ class HazardMitigator:
         return np.asarray((ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width))
 
     def _predicted(self, ego: EgoState, wps: np.ndarray, speed: float, reference: float | None,
-                   memo: dict[float, tuple[np.ndarray, ...]] | None) -> tuple[np.ndarray, ...]:
+                   memo: _Predictions | None) -> tuple[np.ndarray, ...]:
         """The ego driving ``wps`` at desired ``speed``: its tracking prediction (`_track`) if this plan has
         made it already (``memo``) or ``reference`` is None or not faster, else `_retimed` from the
-        tracking prediction at ``reference`` (made once per plan and kept in ``memo``)."""
-        if reference is None or reference <= speed or (memo is not None and float(speed) in memo):
+        tracking prediction at ``reference`` (made once per plan and kept in ``memo``, with the distances
+        it drives)."""
+        if reference is None or reference <= speed or (memo is not None and float(speed) in memo.tracks):
             return self._track(ego, wps, speed, memo)
+        memo = memo if memo is not None else _Predictions()
         base = self._track(ego, wps, reference, memo)
-        key = -1.0 - float(reference)  # the distances the reference drives, kept beside it (speeds are ≥ 0)
-        if memo is not None and key in memo:
-            along = memo[key][0]
-        else:
-            along = np.array(self._profile(ego, reference)[1])
-            if memo is not None:
-                memo[key] = (along,)
+        along = memo.driven.get(float(reference))
+        if along is None:
+            along = memo.driven[float(reference)] = np.array(self._profile(ego, reference)[1])
         return self._retimed(base, along, speed, ego)
 
     def _profile(self, ego: EgoState, speed: float) -> tuple[list[float], list[float]]:
@@ -450,17 +456,8 @@ class HazardMitigator:
         """`_enlarged` (series 0; ``g`` its enlargement schedule) and `_own` (series 1) along each of the
         ``tracks`` (`_track` predictions), as boxes of shape (tracks, 2, frames) (centres and headings
         (tracks, 1, frames), sizes (2, frames)): the collider response tests all of them in one SAT call."""
-        ex = np.array([tr[0] for tr in tracks])[:, None]
-        ey = np.array([tr[1] for tr in tracks])[:, None]
-        eth = np.array([tr[2] for tr in tracks])[:, None]
-        ev = np.array([tr[3] for tr in tracks])[:, None]
-        m = _SWEPT_MARGIN
-        frames = ex.shape[-1]
-        hl, hw = np.empty((2, frames)), np.empty((2, frames))
-        np.multiply(ego.length, g, out=hl[0])
-        hl[0] *= 0.5
-        hl[1] = 0.5 * (ego.length + 2 * m)
-        np.multiply(ego.width, g, out=hw[0])
-        hw[0] *= 0.5
-        hw[1] = 0.5 * (ego.width + 2 * m)
-        return Boxes(ex, ey, eth, np.cos(eth), np.sin(eth), hl, hw, ev)
+        ex, ey, eth, ev = (np.array([tr[k] for tr in tracks])[:, None] for k in range(4))
+        own_length, own_width = self._own_size(ego)
+        lengths = np.stack([ego.length * g, np.full_like(g, own_length)])
+        widths = np.stack([ego.width * g, np.full_like(g, own_width)])
+        return Boxes.build(ex, ey, eth, lengths, widths, ev)
