@@ -55,10 +55,15 @@ _GAP_KIND = {"vehicle": "vehicle", "pedestrian": "pedestrian", "static": "static
 @dataclass
 class _Predictions:
     """The ego predictions of one plan along its path (the same ego state and waypoints): the tracking
-    predictions by desired speed, and the distance each of them has driven at every frame (`_predicted`)."""
+    predictions by desired speed, the distance-indexed poses of each for `_retimed` (by its speed), and
+    the `_retimed` predictions by desired speed (`_predicted`; the path check and the collider response
+    often ask for the same speed)."""
 
     tracks: dict[float, tuple[np.ndarray, ...]] = field(default_factory=dict)
-    driven: dict[float, np.ndarray] = field(default_factory=dict)
+    along: dict[float, tuple[np.ndarray, ...]] = field(default_factory=dict)
+    retimed: dict[float, tuple[np.ndarray, ...]] = field(default_factory=dict)
+    points: np.ndarray | None = None  # `_check_points` of the plan's waypoints
+    followers: np.ndarray | None = None  # `_followers` of the plan's frame
 
 
 @dataclass(frozen=True)
@@ -209,13 +214,14 @@ class HazardMitigator:
         (stopping cannot help then). ``reference``: a desired speed ≥ ``v_intent`` whose tracking prediction
         the one at ``v_intent`` is `_retimed` from (`_predicted`; None: its own tracking prediction)."""
         ego = frame.ego
-        track = self._predicted(ego, self._check_points(waypoints), v_intent, reference, memo)
+        memo = memo if memo is not None else _Predictions()
+        track = self._predicted(ego, self._points(waypoints, memo), v_intent, reference, memo)
         ex, ey = track[0], track[1]
         eb = self._enlarged(ego, track)
         ab = monitor.actors
         static = monitor.actor_kinds == KIND_CODES["static"]
         hit = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x, ab.y, ab.c, ab.s, ab.hl, ab.hw).any(axis=1)
-        out = [monitor.actor_ids[int(j)] for j in np.flatnonzero(hit & ~static & ~self._followers(ego, monitor))]
+        out = [monitor.actor_ids[int(j)] for j in np.flatnonzero(hit & ~static & ~self._behind(ego, monitor, memo))]
         swept: list[Leader] = []
         own = self._own(ego, track)
         travelled = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ex), np.diff(ey)))])
@@ -325,7 +331,8 @@ class HazardMitigator:
             return None
         rows = np.array([index[c] for c in ids], dtype=np.intp)
         ego = frame.ego
-        wps = self._check_points(waypoints)
+        known = memo if memo is not None else _Predictions()
+        wps = self._points(waypoints, known)
         ab = monitor.actors
         hl, hw = np.broadcast_to(ab.hl, ab.x.shape), np.broadcast_to(ab.hw, ab.x.shape)
         # hold and proceed only away from oncoming colliders: driving on towards a car that comes head-on
@@ -338,11 +345,10 @@ class HazardMitigator:
         # the rows each candidate is tested against: the answered colliders; for hold and proceed also
         # every other moving actor except a follower in the ego's lane (they do not slow for them)
         g = enlargement(cfg.enlarge_ego, cfg.horizon)
-        others = self._others(ego, monitor, rows)
+        others = self._others(monitor, rows, self._behind(ego, monitor, known))
         scored: list[tuple[tuple[int, int, int], float, str]] = []
         # the fastest candidate by the tracking prediction; the others along its path at their own speeds
         # (`_retimed`), unless this plan has predicted their speed already
-        known = memo if memo is not None else _Predictions()
         top_speed = max(max(cmd for cmd, _ in candidates), reference if reference is not None else -math.inf)
         tracks = [self._predicted(ego, wps, cmd, top_speed, known) for cmd, _ in candidates]
         # every candidate's enlarged (series 0) and own (series 1) boxes
@@ -404,20 +410,36 @@ class HazardMitigator:
         ax, ay = ab.x[:, 0] - ego.x, ab.y[:, 0] - ego.y
         return np.asarray((ax * c + ay * s < 0.0) & (np.abs(-ax * s + ay * c) < hw[:, 0] + 0.5 * ego.width))
 
+    def _points(self, waypoints: np.ndarray, memo: _Predictions) -> np.ndarray:
+        """`_check_points` of the plan's ``waypoints``, made once per plan (kept in ``memo``)."""
+        if memo.points is None:
+            memo.points = self._check_points(waypoints)
+        return memo.points
+
+    def _behind(self, ego: EgoState, monitor: MonitorResult, memo: _Predictions) -> np.ndarray:
+        """`_followers` of the plan's frame, found once per plan (kept in ``memo``)."""
+        if memo.followers is None:
+            memo.followers = self._followers(ego, monitor)
+        return memo.followers
+
     def _predicted(self, ego: EgoState, wps: np.ndarray, speed: float, reference: float | None,
                    memo: _Predictions | None) -> tuple[np.ndarray, ...]:
         """The ego driving ``wps`` at desired ``speed``: its tracking prediction (`_track`) if this plan has
         made it already (``memo``) or ``reference`` is None or not faster, else `_retimed` from the
         tracking prediction at ``reference`` (made once per plan and kept in ``memo``, with the distances
-        it drives)."""
+        it drives; the retimed prediction is kept there as well)."""
         if reference is None or reference <= speed or (memo is not None and float(speed) in memo.tracks):
             return self._track(ego, wps, speed, memo)
         memo = memo if memo is not None else _Predictions()
-        base = self._track(ego, wps, reference, memo)
-        along = memo.driven.get(float(reference))
-        if along is None:
-            along = memo.driven[float(reference)] = np.array(self._profile(ego, reference)[1])
-        return self._retimed(base, along, speed, ego)
+        done = memo.retimed.get(float(speed))
+        if done is not None:
+            return done
+        table = memo.along.get(float(reference))
+        if table is None:
+            table = memo.along[float(reference)] = self._along(self._track(ego, wps, reference, memo),
+                                                               np.array(self._profile(ego, reference)[1]))
+        out = memo.retimed[float(speed)] = self._retimed(table, speed, ego)
+        return out
 
     def _profile(self, ego: EgoState, speed: float) -> tuple[list[float], list[float]]:
         """Speeds and distances of the ego holding the desired ``speed`` (`speed_profile`, as in `_track`)."""
@@ -425,30 +447,35 @@ class HazardMitigator:
         return speed_profile(ego.speed, speed, cfg.speed_kp, -cfg.ref_max_brake, cfg.ref_max_accel, cfg.dt,
                              cfg.horizon)
 
-    def _retimed(self, reference: tuple[np.ndarray, ...], along: np.ndarray, speed: float,
-                 ego: EgoState) -> tuple[np.ndarray, ...]:
-        """The ego driving the path of the tracking prediction ``reference`` (made from the same state along
-        the same waypoints at a desired speed ≥ ``speed``; ``along``: the distance it has driven at each
-        frame) at desired ``speed``: its speeds and distances are the controller's own (`_profile`: the
-        longitudinal part of a tracking prediction, bit for bit), its poses those of ``reference`` at the same
-        distance driven (linear between the predicted poses, straight on beyond the last). The controller's
-        path hardly depends on the speed (pure pursuit steers by the pose alone), and this costs a fraction
-        of a tracking prediction (F-d)."""
-        speeds, dist = self._profile(ego, speed)
+    @staticmethod
+    def _along(reference: tuple[np.ndarray, ...], along: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The poses of the tracking prediction ``reference`` by the distance driven (``along``: at each
+        frame), for `_retimed`: (distances, x, y, heading), without the repeated poses of a standstill
+        (it adds no distance) and continued straight on along the last heading 10 km beyond the last pose."""
         rx, ry, rth, _ = reference
-        keep = np.concatenate([[True], np.diff(along) > 0.0])  # a standstill adds no distance
+        keep = np.concatenate([[True], np.diff(along) > 0.0])
         far = 1e4  # m: beyond the reference's last pose, straight on along its heading
         end = float(rth[-1])
-        s = np.append(along[keep], along[-1] + far)
-        x = np.interp(dist, s, np.append(rx[keep], rx[-1] + far * math.cos(end)))
-        y = np.interp(dist, s, np.append(ry[keep], ry[-1] + far * math.sin(end)))
-        th = np.interp(dist, s, np.append(rth[keep], end))
-        return x, y, th, np.array(speeds)
+        return (np.append(along[keep], along[-1] + far), np.append(rx[keep], rx[-1] + far * math.cos(end)),
+                np.append(ry[keep], ry[-1] + far * math.sin(end)), np.append(rth[keep], end))
 
-    @classmethod
-    def _others(cls, ego: EgoState, monitor: MonitorResult, answered: np.ndarray) -> np.ndarray:
-        """The rows of the moving actors not in ``answered``, other than a follower in the ego's lane."""
-        keep = ~cls._followers(ego, monitor) & (monitor.actor_kinds != KIND_CODES["static"])
+    def _retimed(self, table: tuple[np.ndarray, ...], speed: float, ego: EgoState) -> tuple[np.ndarray, ...]:
+        """The ego driving the path of a tracking prediction (made from the same state along the same
+        waypoints at a desired speed ≥ ``speed``; ``table``: its poses by distance driven, `_along`) at
+        desired ``speed``: its speeds and distances are the controller's own (`_profile`: the longitudinal
+        part of a tracking prediction, bit for bit), its poses those of the reference at the same distance
+        driven (linear between the predicted poses, straight on beyond the last). The controller's path
+        hardly depends on the speed (pure pursuit steers by the pose alone), and this costs a fraction of a
+        tracking prediction (F-d)."""
+        speeds, dist = self._profile(ego, speed)
+        s, x, y, th = table
+        return np.interp(dist, s, x), np.interp(dist, s, y), np.interp(dist, s, th), np.array(speeds)
+
+    @staticmethod
+    def _others(monitor: MonitorResult, answered: np.ndarray, followers: np.ndarray) -> np.ndarray:
+        """The rows of the moving actors not in ``answered``, other than a follower in the ego's lane
+        (``followers``: `_followers`)."""
+        keep = ~followers & (monitor.actor_kinds != KIND_CODES["static"])
         keep[answered] = False
         return np.flatnonzero(keep)
 

@@ -335,12 +335,15 @@ def recovery_flags(frame: Frame, result: MonitorResult, config: KernelConfig) ->
     box placed along the ADS waypoints — continued straight to the distance the horizon covers at the speed
     limit — meets a static obstacle (the ADS would stop behind it or hit it)."""
     f = result.flags
-    stall = f.stall or _rests_behind_static(result, config) or _path_blocked(frame, result, config)
+    boxes = None if f.stall else _static_boxes(result)  # the static obstacles at frame t, for both checks
+    stall = f.stall or (boxes is not None and (_rests_behind_static(result, config, boxes)
+                                               or _path_blocked(frame, config, boxes)))
     return HazardFlags(collision=f.collision or result.collision_frame is not None, signal=f.signal,
                        stall=stall)
 
 
 def _static_boxes(result: MonitorResult) -> tuple[np.ndarray, ...] | None:
+    """The static obstacles' boxes at frame t as `obb_overlap` arguments, or None without one."""
     act = result.actors
     k = np.flatnonzero(result.actor_kinds == _STATIC)
     if not k.size:
@@ -349,11 +352,12 @@ def _static_boxes(result: MonitorResult) -> tuple[np.ndarray, ...] | None:
             np.broadcast_to(act.hl, act.x.shape)[k, :1], np.broadcast_to(act.hw, act.x.shape)[k, :1])
 
 
-def _rests_behind_static(result: MonitorResult, config: KernelConfig) -> bool:
+def _rests_behind_static(result: MonitorResult, config: KernelConfig, boxes: tuple[np.ndarray, ...]) -> bool:
+    """Whether the ADS's predicted ego comes to rest (speed < ε) with a static obstacle (``boxes``:
+    `_static_boxes`) within ``config.stall_lookahead`` m ahead of its box there (`recovery_flags`)."""
     ego = result.ego
-    boxes = _static_boxes(result)
     rest = np.flatnonzero(np.asarray(ego.v) < config.epsilon)
-    if boxes is None or not rest.size:
+    if not rest.size:
         return False
     i = int(rest[0])
     d = config.stall_lookahead
@@ -364,10 +368,9 @@ def _rests_behind_static(result: MonitorResult, config: KernelConfig) -> bool:
     return bool(np.any(obb_overlap(x, y, c, s, hl + 0.5 * d, hw, *boxes)))
 
 
-def _path_blocked(frame: Frame, result: MonitorResult, config: KernelConfig) -> bool:
-    boxes = _static_boxes(result)
-    if boxes is None:
-        return False
+def _path_blocked(frame: Frame, config: KernelConfig, boxes: tuple[np.ndarray, ...]) -> bool:
+    """Whether the ego's box placed along the ADS waypoints, continued straight on to what the horizon covers
+    at the speed limit, meets a static obstacle (``boxes``: `_static_boxes`) (`recovery_flags`)."""
     ego = frame.ego
     wps = np.asarray(frame.ads.waypoints, dtype=float).reshape(-1, 2)
     pts = np.vstack([[ego.x, ego.y], wps])

@@ -184,11 +184,11 @@ def test_Fc_R1_retimed_candidates_follow_the_tracking_prediction_of_their_own_sp
                      + 0.004 * np.maximum(s - 22.0, 0.0) ** 2], axis=1)
     wps = mit._check_points(np.vstack([[0.0, 0.0], path]))
     reference = mit._track(ego, wps, 12.0)
-    along = np.array(mit._profile(ego, 12.0)[1])
-    got = mit._retimed(reference, along, speed, ego)
+    table = mit._along(reference, np.array(mit._profile(ego, 12.0)[1]))
+    got = mit._retimed(table, speed, ego)
     want = mit._track(ego, wps, speed)
     assert np.array_equal(got[3], want[3])
     assert float(np.max(np.hypot(got[0] - want[0], got[1] - want[1]))) < 0.2
     assert float(np.max(np.abs(got[2] - want[2]))) < 0.03
-    same = mit._retimed(reference, along, 12.0, ego)
+    same = mit._retimed(table, 12.0, ego)
     assert all(np.array_equal(p, q) for p, q in zip(same, reference, strict=True))
