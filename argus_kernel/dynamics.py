@@ -28,9 +28,24 @@ from typing import Any
 
 import numpy as np
 
+from argus_kernel.floatpath import float_compiled
+
 __all__ = [
-    "MATH", "NUMPY", "Ops", "kbm_rollout", "kbm_step", "pure_pursuit", "pursuit_controls", "pursuit_target",
-    "reference_controls", "sinc", "speed_control", "speed_profile", "step_distance",
+    "MATH",
+    "NUMPY",
+    "SPEED_PROFILE",
+    "Ops",
+    "kbm_rollout",
+    "kbm_step",
+    "pure_pursuit",
+    "pursuit_controls",
+    "pursuit_target",
+    "reference_controls",
+    "sinc",
+    "speed_control",
+    "speed_profile",
+    "speed_profile_source",
+    "step_distance",
 ]
 
 _SMALL = 1e-9
@@ -162,13 +177,16 @@ def speed_control(v: Any, tv: Any, kp: float, a_min: float, a_max: float, ops: O
     return ops.clip(kp * (tv - v), a_min, a_max)
 
 
-def speed_profile(v: float, tv: float, kp: float, a_min: float, a_max: float, dt: float,
-                  steps: int) -> tuple[list[float], list[float]]:
+def speed_profile_source(v: float, tv: float, kp: float, a_min: float, a_max: float, dt: float,
+                         steps: int) -> tuple[list[float], list[float]]:
     """Speeds and distances driven, at frames 0 … steps, of the reference controller holding the desired
     speed ``tv`` (floats): `speed_control` and the exact update `step_distance` at every step, i.e. the
     longitudinal part of a tracking prediction whose waypoints all ask for ``tv`` (the steering does not
     change the speed). Once the speed is a fixed point of the step (it has reached ``tv`` exactly, or 0 with
-    no acceleration) the rest is that speed, without computing it."""
+    no acceleration) the rest is that speed, without computing it.
+
+    This is the definition; the runtime calls `speed_profile`, this loop compiled for floats
+    (`argus_kernel.floatpath`: the same floats, without the calls)."""
     speeds, dist = [v], [0.0]
     driven = 0.0
     for k in range(steps):
@@ -185,6 +203,12 @@ def speed_profile(v: float, tv: float, kp: float, a_min: float, a_max: float, dt
         speeds.append(v)
         dist.append(driven)
     return speeds, dist
+
+
+#: `speed_profile_source` compiled for floats (`argus_kernel.floatpath`), and the function the runtime calls.
+SPEED_PROFILE = float_compiled(speed_profile_source, MATH, "MATH", inline=(speed_control, step_distance), methods=Ops,
+                               name="speed_profile")
+speed_profile = SPEED_PROFILE.call
 
 
 def reference_controls(x: float, y: float, theta: float, v: float, waypoints: np.ndarray,

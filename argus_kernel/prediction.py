@@ -20,14 +20,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from argus_kernel.dynamics import MATH, kbm_rollout, kbm_step, pursuit_controls, pursuit_target
+from argus_kernel.dynamics import (
+    MATH,
+    Ops,
+    kbm_rollout,
+    kbm_step,
+    pursuit_controls,
+    pursuit_target,
+    sinc,
+    speed_control,
+    step_distance,
+)
+from argus_kernel.floatpath import float_compiled
 
 __all__ = [
     "KIND_CODES",
+    "PREDICT_EGO_TRACKING",
     "Boxes",
     "enlargement",
     "estimate_vehicle_controls",
     "predict_ego_tracking",
+    "predict_ego_tracking_source",
     "wrap_angle",
 ]
 
@@ -83,9 +96,9 @@ def estimate_vehicle_controls(v: float, v_prev: float, heading: float, heading_p
     return a, max(-max_steer, min(max_steer, delta))
 
 
-def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: np.ndarray,
-                         speeds: np.ndarray, L: float, dt: float, horizon: int, lookahead: float, kp: float,
-                         max_steer: float, a_min: float, a_max: float) -> tuple[np.ndarray, ...]:
+def predict_ego_tracking_source(x: float, y: float, theta: float, v: float, waypoints: np.ndarray,
+                                speeds: np.ndarray, L: float, dt: float, horizon: int, lookahead: float, kp: float,
+                                max_steer: float, a_min: float, a_max: float) -> tuple[np.ndarray, ...]:
     """Mode "tracking": the reference controller re-applied at every predicted step (SPEC §3;
     docs/specification.md §3).
 
@@ -93,23 +106,27 @@ def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: 
     the step before steered to (`pursuit_target`), so waypoints already passed are not steered to again.
     (Searching from the first waypoint at every step, the first waypoint would become the target again
     once the ego is the look-ahead past it, and the prediction would run straight on through the path's
-    bends.) The first step is `reference_controls`, the controller on the whole path."""
+    bends.) The first step is `reference_controls`, the controller on the whole path.
+
+    This is the definition; the runtime calls `predict_ego_tracking`, this loop compiled for floats
+    (`argus_kernel.floatpath`: the same floats, without the calls)."""
     wx, wy, wv = waypoints[:, 0].tolist(), waypoints[:, 1].tolist(), speeds.tolist()
-    state = (float(x), float(y), float(theta), float(v))
-    states = [state]
+    px, py, ph, pv = float(x), float(y), float(theta), float(v)
+    states = [(px, py, ph, pv)]
     target = 0
     for k in range(horizon):
-        target = pursuit_target(state[0], state[1], wx, wy, lookahead, target)
-        a, d = pursuit_controls(*state, wx[target], wy[target], wv[target], L, kp, max_steer, a_min, a_max, MATH)
-        after = kbm_step(*state, a, d, L, dt, MATH)
-        if after[3] == 0.0 and _same(after, state):
+        target = pursuit_target(px, py, wx, wy, lookahead, target)
+        a, d = pursuit_controls(px, py, ph, pv, wx[target], wy[target], wv[target], L, kp, max_steer, a_min, a_max,
+                                MATH)
+        after = kbm_step(px, py, ph, pv, a, d, L, dt, MATH)
+        if after[3] == 0.0 and _same(after, (px, py, ph, pv)):
             # a fixed point of the step (stopped, and the controller does not start it again): the step
             # is a function of the state and the target alone, and the target of an unchanged state is
             # unchanged, so every later state is this one, bit for bit
-            states.extend([state] * (horizon - k))
+            states.extend([(px, py, ph, pv)] * (horizon - k))
             break
-        state = after
-        states.append(state)
+        px, py, ph, pv = after
+        states.append(after)
     out = np.array(states, dtype=np.float64).T  # (4, horizon + 1), filled in one call
     return out[0], out[1], out[2], out[3]
 
@@ -117,6 +134,14 @@ def predict_ego_tracking(x: float, y: float, theta: float, v: float, waypoints: 
 def _same(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
     """Whether two states are the same floats bit for bit (== alone equates 0.0 and −0.0)."""
     return all(p == q and math.copysign(1.0, p) == math.copysign(1.0, q) for p, q in zip(a, b, strict=True))
+
+
+#: `predict_ego_tracking_source` compiled for floats (`argus_kernel.floatpath`), and the function the
+#: runtime calls.
+PREDICT_EGO_TRACKING = float_compiled(predict_ego_tracking_source, MATH, "MATH", methods=Ops,
+                                      inline=(pursuit_controls, kbm_step, speed_control, step_distance, sinc),
+                                      name="predict_ego_tracking")
+predict_ego_tracking = PREDICT_EGO_TRACKING.call
 
 
 def predict_constant(x: np.ndarray, y: np.ndarray, heading: np.ndarray, v: np.ndarray, a: np.ndarray,

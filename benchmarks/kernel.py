@@ -58,6 +58,14 @@ def _frames(n_actors: int, hazard: bool, frames: int, seed: int = 0, crossing: b
     return out
 
 
+def float_path_status() -> dict[str, str]:
+    """Per compiled loop (`argus_kernel.floatpath`): "compiled", or why it runs as written (slower)."""
+    from argus_kernel.dynamics import SPEED_PROFILE
+    from argus_kernel.prediction import PREDICT_EGO_TRACKING
+
+    return {c.source_fn.__name__: c.fallback or "compiled" for c in (SPEED_PROFILE, PREDICT_EGO_TRACKING)}
+
+
 def _stats(values: list[float]) -> dict[str, float]:
     return {"median": statistics.median(values), "p99": float(np.percentile(values, 99)), "max": max(values)}
 
@@ -72,7 +80,7 @@ def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
     cfg = config if config is not None else KernelConfig()
     result: dict[str, Any] = {"frame_ms": FRAME_MS, "repeat": repeat, "config_digest": cfg.digest(),
                               "machine": f"{platform.machine()}, Python {platform.python_version()}, "
-                              f"{platform.system()}", "rows": []}
+                              f"{platform.system()}", "float_path": float_path_status(), "rows": []}
     for n in sizes:
         for mode in modes:
             hazard, crossing = MODES[mode]

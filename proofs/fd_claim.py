@@ -52,6 +52,7 @@ def run_fd_claim(*, keep_smt2: bool = False, progress: Callable[[str], None] | N
         details=[f"{n} actors, {c}" for n, c in sorted(rows)],
         artifacts=["benchmarks/kernel.py", "argus_kernel/kernel.py"],
         measurements={"machine": bench["machine"], "worst_step_ms": worst, "repeat": bench["repeat"],
+                      "float_path": bench["float_path"],
                       "frame_fraction": worst / FRAME_MS,
                       "rows": [{"actors": n, "control": c, **rows[(n, c)]} for n, c in sorted(rows)]},
     )]
