@@ -364,11 +364,16 @@ class HazardMitigator:
         # against every tested actor in one SAT call: (actors, candidates, 2, frames)
         met = obb_overlap(eb.x, eb.y, eb.c, eb.s, eb.hl, eb.hw, ab.x[test, None, None], ab.y[test, None, None],
                           ab.c[test, None, None], ab.s[test, None, None], hl[test, None, None], hw[test, None, None])
+        # per candidate and series, the frames with a contact: against the answered colliders only, and for
+        # hold and proceed against every tested row; (candidates, 2, frames)
+        fast = np.array([label in ("hold", "proceed") for _, label in candidates])
+        hit = met[:rows.shape[0]].any(axis=0)
+        if fast.any():
+            hit[fast] |= met[rows.shape[0]:, fast].any(axis=0)
+        first = np.where(hit.any(axis=2), np.argmax(hit, axis=2), never).tolist()
+        count = hit[:, 1].sum(axis=1).tolist()
         for j, (cmd, label) in enumerate(candidates):
-            tested = met[:, j] if label in ("hold", "proceed") else met[:rows.shape[0], j]
-            hit: np.ndarray = np.asarray(tested.any(axis=0))
-            first = [int(np.argmax(h)) if h.any() else never for h in hit]
-            scored.append(((first[0], first[1], -int(hit[1].sum())), cmd, label))
+            scored.append(((first[j][0], first[j][1], -count[j]), cmd, label))
         top = max(score for score, _, _ in scored)
         tied = [entry for entry in scored if entry[0] == top]
         # stopping predicted worse than the plan: the escape is forward, so a tie goes to the faster

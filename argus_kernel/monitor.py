@@ -197,21 +197,18 @@ class HazardMonitor:
         kinds = np.array(codes, dtype=np.int64)
         table = [(ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, controls[0], controls[1])]
         prev = self._prev
-        new_prev: dict[int | str, tuple[int, float, float]] = {}
         steer_max = cfg.actor_max_steer
+        before = t - 1
         for a, k in zip(actors, codes, strict=True):
-            new_prev[a.id] = (t, a.speed, a.heading)
-            acc = steer = 0.0
-            speed = a.speed
             if k == _VEHICLE:
                 p = prev.get(a.id)
-                if p is not None and p[0] == t - 1:
+                if p is not None and p[0] == before:
                     acc, steer = estimate_vehicle_controls(a.speed, p[1], a.heading, p[2], a.length, dt, steer_max)
-            elif k == _STATIC:
-                speed = 0.0
-            table.append((a.x, a.y, a.heading, speed, a.length, a.width, acc, steer))
+                    table.append((a.x, a.y, a.heading, a.speed, a.length, a.width, acc, steer))
+                    continue
+            table.append((a.x, a.y, a.heading, 0.0 if k == _STATIC else a.speed, a.length, a.width, 0.0, 0.0))
         rows = np.array(table, dtype=np.float64).reshape(n + 1, PREDICTION_COLUMNS)
-        self._next_prev = new_prev
+        self._next_prev = {a.id: (t, a.speed, a.heading) for a in actors}
         x, y, th, v = predict_constant(rows[:, Col.X], rows[:, Col.Y], rows[:, Col.HEADING], rows[:, Col.SPEED],
                                        rows[:, Col.ACCEL], rows[:, Col.STEER], rows[:, Col.LENGTH], dt, H)
         if cfg.ego_prediction == "tracking" and ok:
@@ -223,8 +220,9 @@ class HazardMonitor:
         g = self._grow_ego
         ego_boxes = Boxes.build(ex, ey, eth, ego.length * g, ego.width * g, ev)
         grow = self._grow[kinds]
+        # δ = 0: the rollout keeps the heading θ + 2·(±0) = θ at every frame (`kbm_step`), bit for bit
         actor_boxes = Boxes.build(x[1:], y[1:], th[1:], rows[1:, Col.LENGTH, None] * grow,
-                                  rows[1:, Col.WIDTH, None] * grow, v[1:])
+                                  rows[1:, Col.WIDTH, None] * grow, v[1:], steady=rows[1:, Col.STEER] == 0.0)
         return ego_boxes, actor_boxes, controls, ids, kinds, notes
 
     def evaluate(self, frame: Frame) -> MonitorResult:

@@ -68,9 +68,23 @@ class Boxes:
 
     @classmethod
     def build(cls, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: np.ndarray,
-              width: np.ndarray, v: np.ndarray) -> Boxes:
-        """Boxes with centres (x, y), heading (rad), full length and width (m) and speed (m/s); all broadcast."""
-        return cls(x, y, heading, np.cos(heading), np.sin(heading), 0.5 * length, 0.5 * width, v)
+              width: np.ndarray, v: np.ndarray, steady: np.ndarray | None = None) -> Boxes:
+        """Boxes with centres (x, y), heading (rad), full length and width (m) and speed (m/s); all broadcast.
+        ``steady``: per row of a 2-d ``heading`` (rows × frames), True where that row holds one value (an
+        actor predicted with δ = 0 keeps its heading bit for bit); the cosine and sine of such a row are
+        computed once and repeated (the same floats, a fraction of the work for static and straight-driving
+        actors)."""
+        if steady is None or heading.ndim != 2 or not steady.any():
+            return cls(x, y, heading, np.cos(heading), np.sin(heading), 0.5 * length, 0.5 * width, v)
+        frames = heading.shape[1]
+        first = heading[:, :1]
+        c = np.repeat(np.cos(first), frames, axis=1)
+        s = np.repeat(np.sin(first), frames, axis=1)
+        if not steady.all():
+            turning = np.flatnonzero(~steady)
+            c[turning] = np.cos(heading[turning])
+            s[turning] = np.sin(heading[turning])
+        return cls(x, y, heading, c, s, 0.5 * length, 0.5 * width, v)
 
     def frame(self, i: int) -> tuple[float, float, float, float, float]:
         """(x, y, heading, length, width) of a single-series box at horizon index i."""

@@ -248,3 +248,26 @@ def test_crosses_stop_line_geometry() -> None:
     assert crosses_stop_line(x, zeros, ones, zeros, 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)
     assert not crosses_stop_line(x[:5], zeros[:5], ones[:5], zeros[:5], 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)
     assert not crosses_stop_line(x, zeros + 3.5, ones, zeros, 2.45, 1.05, 20.0, 0.0, 0.0, 3.0)
+
+
+def test_steady_rows_of_the_rollout_give_the_boxes_trig_bit_for_bit() -> None:
+    """The monitor passes ``steady`` (δ = 0) to `Boxes.build`, which then computes one cosine and sine per
+    row: a KBM rollout with δ = ±0 must keep each row's heading bit for bit, and the boxes must equal those
+    built with the trig of every frame (mixed, all-steady and no-steady rows; signed zeros)."""
+    from argus_kernel.prediction import Boxes, predict_constant
+
+    rng = np.random.default_rng(3)
+    n = 40
+    heading = rng.uniform(-math.pi, math.pi, n)
+    heading[:3] = (0.0, -0.0, math.pi)
+    delta = np.where(rng.random(n) < 0.5, 0.0, rng.normal(0.0, 0.3, n))
+    delta[3:5] = (-0.0, 0.0)
+    v, a = rng.uniform(0.0, 20.0, n), rng.normal(0.0, 3.0, n)
+    x, y, th, sp = predict_constant(rng.normal(size=n), rng.normal(size=n), heading, v, a, delta,
+                                    rng.uniform(2.0, 6.0, n), 0.05, 60)
+    steady = delta == 0.0
+    assert all(np.array_equal(th[j], np.full(th.shape[1], th[j, 0])) for j in np.flatnonzero(steady))
+    for rows in (np.arange(n), np.flatnonzero(steady), np.flatnonzero(~steady)):  # mixed, all, none steady
+        got = Boxes.build(x[rows], y[rows], th[rows], 4.5, 2.0, sp[rows], steady=steady[rows])
+        want = Boxes.build(x[rows], y[rows], th[rows], 4.5, 2.0, sp[rows])
+        assert got.c.tobytes() == want.c.tobytes() and got.s.tobytes() == want.s.tobytes()
