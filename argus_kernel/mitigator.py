@@ -367,9 +367,9 @@ class HazardMitigator:
         # per candidate and series, the frames with a contact: against the answered colliders only, and for
         # hold and proceed against every tested row; (candidates, 2, frames)
         fast = np.array([label in ("hold", "proceed") for _, label in candidates])
-        hit = met[:rows.shape[0]].any(axis=0)
+        hit: np.ndarray = np.asarray(met[:rows.shape[0]].any(axis=0))
         if fast.any():
-            hit[fast] |= met[rows.shape[0]:, fast].any(axis=0)
+            hit[fast] |= np.asarray(met[rows.shape[0]:, fast].any(axis=0))
         first = np.where(hit.any(axis=2), np.argmax(hit, axis=2), never).tolist()
         count = hit[:, 1].sum(axis=1).tolist()
         for j, (cmd, label) in enumerate(candidates):
