@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from argus_kernel.config import ConfigError, KernelConfig
 from argus_kernel.control import Control, HazardFlags
+from argus_kernel.decision import Decision
 from argus_kernel.gate import GateSnapshot, TakeoverGate
 from argus_kernel.idm import idm_acceleration
 from argus_kernel.kernel import ArgusKernel
 from argus_kernel.scene import (
     Actor,
     ActorKind,
-    Decision,
     EgoState,
     Frame,
     InputError,

@@ -40,6 +40,7 @@ from argus_kernel.columns import INPUT_COLUMNS
 from argus_kernel.columns import ActorColumn as Col
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
+from argus_kernel.decision import Decision
 from argus_kernel.dispatch import (
     FROM_ADS,
     FROM_PLAN,
@@ -57,7 +58,6 @@ from argus_kernel.monitor import HazardMonitor, recovery_flags
 from argus_kernel.ranges import LIMITS, count_errors, range_errors
 from argus_kernel.scene import (
     ActorKind,
-    Decision,
     EgoState,
     Frame,
     InputError,

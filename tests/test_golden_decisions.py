@@ -17,8 +17,9 @@ from typing import Any
 
 import pytest
 
+from argus_kernel.decision import Decision
 from argus_kernel.kernel import ArgusKernel
-from argus_kernel.scene import Decision, Frame
+from argus_kernel.scene import Frame
 from argus_kernel.sim import runner
 from argus_kernel.sim.runner import EVAL_CONFIG, RunSpec
 from argus_kernel.sim.scenario import load_scenarios

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from argus_kernel.control import Control, HazardFlags
+from argus_kernel.decision import Decision
 from argus_kernel.scene import (
     Actor,
     ActorKind,
-    Decision,
     EgoState,
     Frame,
     InputError,
