@@ -1,26 +1,12 @@
 """Frame and scene value types: what the ADS and the BEV give the kernel each frame (SPEC §1, §6).
 
 Every type is a frozen ``slots`` dataclass whose ``__post_init__`` hook coerces its inputs (numbers to
-``float``, sequences to tuples, array-likes to read-only ``float64`` arrays, enum names to members).
-
-Fail-safe construction (SPEC §6). A constructor never raises because a value is *wrong*: NaN, ±inf,
-negative sizes, unknown enum values, duplicate ids and empty trajectories are all stored as given and
-reported by ``problems(path)``, which returns one human-readable reason per defect, naming the field path
-(``"frame.scene.actors[2].length: must be > 0, got -1.0"``) and recursing into children. A value that cannot
-be coerced at all (a non-numeric coordinate, waypoints that are not an (K, 2) numeric array, an ``ego`` that
-is not an ``EgoState``) is replaced by a placeholder (NaN, an empty (0, 2) array, a NaN-filled child) and the
-reason is kept for ``problems()``, so that downstream code always sees the declared shapes and types — with
-one deliberate exception: an unknown ``kind``/``state`` is kept as a ``str`` (the annotations say
-``ActorKind | str`` etc.), so that code which dispatches on the kind must handle it.
-
-Equality and hashing are structural over the stored values (arrays compared element-wise) and consistent:
-NaN equals NaN and 0.0 equals −0.0, so a frame equals its JSON round trip. The value machinery behind all
-of this is `argus_kernel.values`; the kernel's output, `Decision`, is in `argus_kernel.decision`.
-
-JSON (``to_json`` / ``from_json``): plain dicts in field order, floats as Python floats (``json.dumps``
-round-trips them bit-exactly), non-finite floats as the strings ``"NaN"``, ``"Infinity"``, ``"-Infinity"``
-so that the output is strict JSON (``allow_nan=False``); coercion reasons travel under ``"_coercion"``.
-Standard library and numpy only.
+``float``, sequences to tuples, array-likes to read-only ``float64`` arrays, enum names to members). A
+constructor never raises because a value is wrong; ``problems(path)`` names every defect (SPEC §6). How
+coercion, equality and the strict-JSON codec work is the value machinery's, `argus_kernel.values`. One
+deliberate exception to "the declared types": an unknown ``kind``/``state`` is kept as a ``str`` (the
+annotations say ``ActorKind | str`` etc.), so that code which dispatches on the kind must handle it. The
+kernel's output, `Decision`, is in `argus_kernel.decision`. Standard library and numpy only.
 """
 
 from __future__ import annotations
