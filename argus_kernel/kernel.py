@@ -37,7 +37,6 @@ import numpy as np
 from argus_kernel.assumptions import Observation, check
 from argus_kernel.audit import AuditLog
 from argus_kernel.columns import INPUT_COLUMNS
-from argus_kernel.columns import ActorColumn as Col
 from argus_kernel.config import KernelConfig
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.decision import Decision
@@ -57,6 +56,9 @@ from argus_kernel.mitigator import HazardMitigator
 from argus_kernel.monitor import HazardMonitor, recovery_flags
 from argus_kernel.ranges import LIMITS, count_errors, range_errors
 from argus_kernel.scene import (
+    POSE_FLOATS,
+    SPEED_LIMIT_RULE,
+    Actor,
     ActorKind,
     EgoState,
     Frame,
@@ -67,6 +69,7 @@ from argus_kernel.scene import (
     SignalState,
     Trajectory,
 )
+from argus_kernel.values import satisfies
 
 __all__ = ["ArgusKernel", "frame_input_errors"]
 
@@ -95,6 +98,12 @@ def actor_table(frame: Frame) -> np.ndarray | None:
         return None
 
 
+# the actor table's columns are `Actor._FLOATS` in order (tests/test_kernel_fuzz.py checks it); the screen
+# applies their declared rules by column
+_NONNEGATIVE = [j for j, (_, rule) in enumerate(Actor._FLOATS) if rule == ">=0"]
+_POSITIVE = [j for j, (_, rule) in enumerate(Actor._FLOATS) if rule == ">0"]
+
+
 def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
     """A vectorised screen: True only if `frame.problems()` would find nothing (tested against it in
     tests/test_kernel_fuzz.py); False means "run the full check". ``table``: `actor_table` (built here
@@ -106,10 +115,9 @@ def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
         return False
     if frame._issues or ego._issues or ads._issues or scene._issues or nav._issues:
         return False
-    e = (ego.x, ego.y, ego.heading, ego.speed, ego.length, ego.width, nav.x, nav.y, nav.heading,
-         scene.speed_limit)
-    if not all(map(math.isfinite, e)) or ego.speed < 0 or ego.length <= 0 or ego.width <= 0 \
-            or scene.speed_limit <= 0:
+    if not (all(satisfies(getattr(ego, name), rule) for name, rule in EgoState._FLOATS)
+            and all(satisfies(getattr(nav, name), rule) for name, rule in POSE_FLOATS)
+            and satisfies(scene.speed_limit, SPEED_LIMIT_RULE)):
         return False
     acts = scene.actors
     if acts:
@@ -118,8 +126,7 @@ def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
         arr = actor_table(frame) if table is None else table
         if arr is None or arr.shape[0] != len(acts):
             return False
-        if not (np.isfinite(arr).all() and (arr[:, Col.SPEED] >= 0).all()
-                and (arr[:, Col.LENGTH:Col.WIDTH + 1] > 0).all()):
+        if not (np.isfinite(arr).all() and (arr[:, _NONNEGATIVE] >= 0).all() and (arr[:, _POSITIVE] > 0).all()):
             return False
         if len({a.id for a in acts}) != len(acts):
             return False

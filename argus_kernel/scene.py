@@ -47,6 +47,8 @@ from argus_kernel.values import (
 )
 
 __all__ = [
+    "POSE_FLOATS",
+    "SPEED_LIMIT_RULE",
     "Actor",
     "ActorKind",
     "EgoState",
@@ -184,6 +186,10 @@ class Actor(_Value):
 
 
 _SIGNAL_FLOATS: tuple[tuple[str, str], ...] = (("x", ""), ("y", ""), ("heading", ""))
+#: The float fields of a stop signal and of the nav point, and their rules (finite).
+POSE_FLOATS = _SIGNAL_FLOATS
+#: The rule of `Scene.speed_limit` (SPEC §6).
+SPEED_LIMIT_RULE = ">0"
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -372,7 +378,7 @@ class Scene(_Value):
             else:
                 _check_array(out, f"{p}.{sub}", b)
         if not self._reported(out, p, "speed_limit"):
-            _check_real(out, f"{p}.speed_limit", self.speed_limit, ">0")
+            _check_real(out, f"{p}.speed_limit", self.speed_limit, SPEED_LIMIT_RULE)
         return out
 
     def to_json(self) -> dict[str, Any]:

@@ -30,7 +30,7 @@ from typing import Any, ClassVar, TypeVar, cast
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["FloatArray", "InputError", "Issues"]
+__all__ = ["RULES", "FloatArray", "InputError", "Issues", "satisfies"]
 
 
 FloatArray = npt.NDArray[np.float64]
@@ -164,13 +164,27 @@ def _items(value: object) -> tuple[tuple[object, ...], str | None]:
 # Checks used by problems()
 
 
+#: The rules of a float field (SPEC §6): "" finite, ">0" finite and positive, ">=0" finite and not negative.
+RULES = ("", ">0", ">=0")
+
+
+def satisfies(value: float, rule: str) -> bool:
+    """Whether ``value`` keeps ``rule`` (one of `RULES`): the test `_check_real` reports on, and the one the
+    kernel's fast input screen applies (argus_kernel/kernel.py), written once."""
+    if not math.isfinite(value):
+        return False
+    return not ((rule == ">0" and not value > 0) or (rule == ">=0" and not value >= 0))
+
+
 def _check_real(out: list[str], where: str, value: float, rule: str = "") -> None:
     """Append a reason if ``value`` is not finite or violates ``rule`` ("" | ">0" | ">=0")."""
+    if satisfies(value, rule):
+        return
     if not math.isfinite(value):
         out.append(f"{where}: must be finite, got {value!r}")
-    elif rule == ">0" and not value > 0:
+    elif rule == ">0":
         out.append(f"{where}: must be > 0, got {value!r}")
-    elif rule == ">=0" and not value >= 0:
+    else:
         out.append(f"{where}: must be ≥ 0, got {value!r}")
 
 

@@ -70,3 +70,30 @@ def test_fast_input_screen_never_passes_a_frame_the_full_check_rejects(f: object
 
     if isinstance(f, Frame) and _fast_valid(f):
         assert f.problems() == []
+
+
+def test_fast_input_screen_reads_the_declared_rules() -> None:
+    """Issue 19, 3: the fast screen's per-column rules are `Actor._FLOATS`' (the actor table's columns are
+    those fields in order), so a rule declared once governs both `problems()` and the screen; a frame whose
+    actor breaks each declared rule is rejected by both."""
+    import dataclasses
+    import math
+
+    from argus_kernel.columns import INPUT_COLUMNS, ActorColumn
+    from argus_kernel.kernel import _NONNEGATIVE, _POSITIVE, _fast_valid
+    from argus_kernel.scene import Actor, ActorKind, EgoState, Frame, NavPoint, Scene, Trajectory
+
+    assert [name for name, _ in Actor._FLOATS] == [c.name.lower() for c in ActorColumn][:INPUT_COLUMNS]
+    assert _NONNEGATIVE == [j for j, (_, r) in enumerate(Actor._FLOATS) if r == ">=0"] and _NONNEGATIVE
+    assert _POSITIVE == [j for j, (_, r) in enumerate(Actor._FLOATS) if r == ">0"] and _POSITIVE
+    good = Actor(1, ActorKind.VEHICLE, 10.0, 0.0, 0.0, 5.0, 4.5, 2.0)
+
+    def frame(actor: Actor) -> Frame:
+        return Frame(0, EgoState(0.0, 0.0, 0.0, 5.0), Trajectory([(1.0, 0.0)], 5.0), Scene((actor,)),
+                     NavPoint(20.0, 0.0, 0.0))
+
+    assert _fast_valid(frame(good)) and frame(good).problems() == []
+    for name, rule in Actor._FLOATS:
+        bad = {"": math.nan, ">0": 0.0, ">=0": -1.0}[rule]
+        f = frame(dataclasses.replace(good, **{name: bad}))
+        assert not _fast_valid(f) and f.problems(), name
