@@ -76,15 +76,13 @@ __all__ = ["ArgusKernel", "frame_input_errors"]
 _ABSURD = LIMITS.coordinate  # |coordinate| beyond 1000 km is an input error (argus_kernel/ranges.py)
 
 
-_KIND_STR = tuple((kind, str(kind)) for kind in ActorKind)
+_KIND_STR = {id(kind): str(kind) for kind in ActorKind}  # the members live as long as the module
 
 
 def _kind_str(kind: object) -> str:
-    """``str(kind)`` without the enum's Python-level ``__str__`` and ``__hash__`` (identity look-up)."""
-    for member, text in _KIND_STR:
-        if kind is member:
-            return text
-    return str(kind)
+    """``str(kind)`` without the enum's Python-level ``__str__`` and ``__hash__`` (look-up by identity)."""
+    text = _KIND_STR.get(id(kind))
+    return text if text is not None else str(kind)
 
 
 def actor_table(frame: Frame) -> np.ndarray | None:
