@@ -26,6 +26,7 @@ import contextlib
 import hashlib
 import json
 import math
+import operator
 import threading
 import time
 from collections.abc import Callable
@@ -98,8 +99,22 @@ def actor_table(frame: Frame) -> np.ndarray | None:
 
 # the actor table's columns are `Actor._FLOATS` in order (tests/test_kernel_fuzz.py checks it); the screen
 # applies their declared rules by column
+_EGO_FIELDS = operator.attrgetter(*(name for name, _ in EgoState._FLOATS))
+_POSE_FIELDS = operator.attrgetter(*(name for name, _ in POSE_FLOATS))
+_SCALAR_RULES = (*(rule for _, rule in EgoState._FLOATS + POSE_FLOATS), SPEED_LIMIT_RULE)
 _NONNEGATIVE = [j for j, (_, rule) in enumerate(Actor._FLOATS) if rule == ">=0"]
 _POSITIVE = [j for j, (_, rule) in enumerate(Actor._FLOATS) if rule == ">0"]
+
+
+def _columns(index: list[int]) -> slice | list[int]:
+    """A run of consecutive columns as a slice (a view, no copy), else the list itself."""
+    if index and index == list(range(index[0], index[-1] + 1)):
+        return slice(index[0], index[-1] + 1)
+    return index
+
+
+_NONNEGATIVE_COLUMNS = _columns(_NONNEGATIVE)
+_POSITIVE_COLUMNS = _columns(_POSITIVE)
 
 
 def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
@@ -113,9 +128,8 @@ def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
         return False
     if frame._issues or ego._issues or ads._issues or scene._issues or nav._issues:
         return False
-    if not (all(satisfies(getattr(ego, name), rule) for name, rule in EgoState._FLOATS)
-            and all(satisfies(getattr(nav, name), rule) for name, rule in POSE_FLOATS)
-            and satisfies(scene.speed_limit, SPEED_LIMIT_RULE)):
+    values = _EGO_FIELDS(ego) + _POSE_FIELDS(nav) + (scene.speed_limit,)
+    if not all(map(satisfies, values, _SCALAR_RULES)):  # the counts match: the getters follow the rules
         return False
     acts = scene.actors
     if acts:
@@ -124,7 +138,8 @@ def _fast_valid(frame: Frame, table: np.ndarray | None = None) -> bool:
         arr = actor_table(frame) if table is None else table
         if arr is None or arr.shape[0] != len(acts):
             return False
-        if not (np.isfinite(arr).all() and (arr[:, _NONNEGATIVE] >= 0).all() and (arr[:, _POSITIVE] > 0).all()):
+        if not (np.isfinite(arr).all() and (arr[:, _NONNEGATIVE_COLUMNS] >= 0).all()
+                and (arr[:, _POSITIVE_COLUMNS] > 0).all()):
             return False
         if len({a.id for a in acts}) != len(acts):
             return False
