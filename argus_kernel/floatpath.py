@@ -54,35 +54,42 @@ class _RefusedError(Exception):
     """A construct the compiler does not inline (the call stays as it is)."""
 
 
-def _is_ops(node: ast.expr, ops_names: set[str]) -> bool:
-    return isinstance(node, ast.Name) and node.id in ops_names
+def _body(fn: ast.FunctionDef) -> list[ast.stmt]:
+    """``fn``'s statements without its docstring."""
+    return [s for s in fn.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
 
 
 def _straight_line(fn: ast.FunctionDef) -> bool:
-    body = [s for s in fn.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+    body = _body(fn)
     return bool(body) and isinstance(body[-1], ast.Return) and all(
         isinstance(s, (ast.Assign, ast.AnnAssign)) for s in body[:-1])
 
 
 class _Compiler:
-    """Inlines calls of ``callees`` (name → (FunctionDef, its module globals)) that pass the backend."""
+    """Inlines calls of ``callees`` (name → (FunctionDef, its module globals, the function)) that pass the
+    backend ``ops``, named ``ops_name`` in the compiled code (every inlined callee's backend parameter is
+    renamed to it)."""
 
     def __init__(self, callees: dict[str, tuple[ast.FunctionDef, dict[str, Any], Callable[..., Any]]], ops: Any,
-                 methods: dict[str, tuple[ast.FunctionDef, dict[str, Any]]]) -> None:
+                 ops_name: str, methods: dict[str, tuple[ast.FunctionDef, dict[str, Any]]]) -> None:
         self.callees = callees
         self.ops = ops
+        self.ops_name = ops_name
         self.methods = methods
         self.counter = itertools.count()
         self.closure: dict[str, Any] = {}  # closure variable → value bound at compile time
 
     # -- expressions ---------------------------------------------------------------------------------------
-    def expr(self, node: ast.expr, ops_names: set[str], pre: list[ast.stmt], depth: int) -> ast.expr:
+    def _is_ops(self, node: ast.expr) -> bool:
+        return isinstance(node, ast.Name) and node.id == self.ops_name
+
+    def expr(self, node: ast.expr, pre: list[ast.stmt], depth: int) -> ast.expr:
         """``node`` with the backend's operations written for floats and the listed calls inlined; the
         statements of inlined bodies are appended to ``pre`` (they run before the expression)."""
         if isinstance(node, ast.Call):
             func = node.func
-            if isinstance(func, ast.Attribute) and _is_ops(func.value, ops_names):
-                args = [self.expr(a, ops_names, pre, depth) for a in node.args]
+            if isinstance(func, ast.Attribute) and self._is_ops(func.value):
+                args = [self.expr(a, pre, depth) for a in node.args]
                 if node.keywords:
                     raise _RefusedError("keyword arguments to a backend operation")
                 if func.attr == "where":
@@ -91,7 +98,7 @@ class _Compiler:
                     return ast.IfExp(test=args[0], body=args[1], orelse=args[2])
                 if func.attr in self.methods:
                     mdef, mglob = self.methods[func.attr]
-                    return self.inline(mdef, mglob, args, {}, ops_names, pre, depth, self_name=True)
+                    return self.inline(mdef, mglob, args, {}, pre, depth, self_name=True)
                 value = getattr(self.ops, func.attr)
                 name = f"_op_{func.attr}"
                 self.closure[name] = value
@@ -102,26 +109,26 @@ class _Compiler:
                 if params and params[-1] == "ops" and not any(isinstance(a, ast.Starred) for a in node.args):
                     passed = node.args[-1] if len(node.args) == len(params) else next(
                         (k.value for k in node.keywords if k.arg == "ops"), None)
-                    if (passed is not None and _is_ops(passed, ops_names) and _straight_line(fdef)
+                    if (passed is not None and self._is_ops(passed) and _straight_line(fdef)
                             and depth < _MAX_DEPTH):
-                        args = [self.expr(a, ops_names, pre, depth) for a in node.args[:len(params) - 1]]
-                        kw = {k.arg: self.expr(k.value, ops_names, pre, depth) for k in node.keywords
+                        args = [self.expr(a, pre, depth) for a in node.args[:len(params) - 1]]
+                        kw = {k.arg: self.expr(k.value, pre, depth) for k in node.keywords
                               if k.arg is not None and k.arg != "ops"}
-                        return self.inline(fdef, glob, args, kw, ops_names, pre, depth)
+                        return self.inline(fdef, glob, args, kw, pre, depth)
                 name = f"_g_{func.id}"  # not inlined: called, bound to the function itself
                 self.closure[name] = fobj
                 node.func = ast.Name(id=name, ctx=ast.Load())
         for field, value in ast.iter_fields(node):
             if isinstance(value, ast.expr):
-                setattr(node, field, self.expr(value, ops_names, pre, depth))
+                setattr(node, field, self.expr(value, pre, depth))
             elif isinstance(value, list):
-                setattr(node, field, [self.expr(v, ops_names, pre, depth) if isinstance(v, ast.expr) else v
+                setattr(node, field, [self.expr(v, pre, depth) if isinstance(v, ast.expr) else v
                                       for v in value])
         return node
 
     # -- inlining ------------------------------------------------------------------------------------------
     def inline(self, fdef: ast.FunctionDef, glob: dict[str, Any], args: list[ast.expr],
-               kw: dict[str, ast.expr], ops_names: set[str], pre: list[ast.stmt], depth: int,
+               kw: dict[str, ast.expr], pre: list[ast.stmt], depth: int,
                self_name: bool = False) -> ast.expr:
         """Append ``fdef``'s body to ``pre`` with its locals renamed and its parameters bound to ``args``;
         returns the expression of its result. ``self_name``: a method of the backend (its first parameter
@@ -135,7 +142,7 @@ class _Compiler:
         bound = dict(zip(value_params, args, strict=False)) | kw
         if set(bound) != set(value_params):
             raise _RefusedError(f"{fdef.name}: every parameter must be passed")
-        body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+        body = _body(fdef)
         stored = {t.id for s in body for t in ast.walk(s) if isinstance(t, ast.Name) and isinstance(t.ctx, ast.Store)}
         local = stored | set(value_params)
         rename: dict[str, ast.expr] = {}
@@ -155,7 +162,7 @@ class _Compiler:
                     self.closure[name] = glob[n.id]
 
         callees = self.callees
-        target_ops = next(iter(ops_names))
+        target_ops = self.ops_name
 
         def renamed(tree: ast.AST) -> ast.AST:
             class R(ast.NodeTransformer):
@@ -179,12 +186,12 @@ class _Compiler:
             if isinstance(s, ast.Return):
                 if s.value is None:
                     raise _RefusedError(f"{fdef.name} returns nothing")
-                result = self.expr(s.value, ops_names, pre, depth + 1)
+                result = self.expr(s.value, pre, depth + 1)
             elif isinstance(s, ast.Assign):
-                s.value = self.expr(s.value, ops_names, pre, depth + 1)
+                s.value = self.expr(s.value, pre, depth + 1)
                 pre.append(s)
             elif isinstance(s, ast.AnnAssign) and s.value is not None:
-                pre.append(ast.Assign(targets=[s.target], value=self.expr(s.value, ops_names, pre, depth + 1)))
+                pre.append(ast.Assign(targets=[s.target], value=self.expr(s.value, pre, depth + 1)))
             else:
                 raise _RefusedError(f"{fdef.name}: not a straight-line body")
         if result is None:
@@ -192,17 +199,17 @@ class _Compiler:
         return result
 
     # -- statements ----------------------------------------------------------------------------------------
-    def block(self, stmts: list[ast.stmt], ops_names: set[str]) -> list[ast.stmt]:
+    def block(self, stmts: list[ast.stmt]) -> list[ast.stmt]:
         """The statements of the loop's own body, each preceded by what its expressions inlined."""
         out: list[ast.stmt] = []
         for s in stmts:
             for field, value in ast.iter_fields(s):
                 if isinstance(value, list) and value and all(isinstance(v, ast.stmt) for v in value):
-                    setattr(s, field, self.block(value, ops_names))
+                    setattr(s, field, self.block(value))
             pre: list[ast.stmt] = []
             for field, value in ast.iter_fields(s):
                 if isinstance(value, ast.expr):
-                    setattr(s, field, self.expr(value, ops_names, pre, 0))
+                    setattr(s, field, self.expr(value, pre, 0))
             if isinstance(s, (ast.For, ast.While, ast.If)) and pre:
                 raise _RefusedError("a call inlined into a loop or branch condition")
             out += pre
@@ -237,9 +244,9 @@ def float_compiled(fn: F, ops: Any, ops_name: str, inline: Iterable[Callable[...
             for attr, member in vars(methods).items():
                 if inspect.isfunction(member) and not attr.startswith("__"):  # not dataclass-generated ones
                     meths[attr] = (_parse(member), member.__globals__)
-        comp = _Compiler(callees, ops, meths)
+        comp = _Compiler(callees, ops, ops_name, meths)
         fdef = _parse(fn)
-        fdef.body = comp.block(fdef.body, {ops_name})
+        fdef.body = comp.block(fdef.body)
         closure = sorted(comp.closure)
         module = ast.parse(f"def _make({', '.join(closure)}):\n    return {fdef.name}\n")
         maker = module.body[0]

@@ -428,14 +428,13 @@ class HazardMitigator:
         return memo.followers
 
     def _predicted(self, ego: EgoState, wps: np.ndarray, speed: float, reference: float | None,
-                   memo: _Predictions | None) -> tuple[np.ndarray, ...]:
+                   memo: _Predictions) -> tuple[np.ndarray, ...]:
         """The ego driving ``wps`` at desired ``speed``: its tracking prediction (`_track`) if this plan has
         made it already (``memo``) or ``reference`` is None or not faster, else `_retimed` from the
         tracking prediction at ``reference`` (made once per plan and kept in ``memo``, with the distances
         it drives; the retimed prediction is kept there as well)."""
-        if reference is None or reference <= speed or (memo is not None and float(speed) in memo.tracks):
+        if reference is None or reference <= speed or float(speed) in memo.tracks:
             return self._track(ego, wps, speed, memo)
-        memo = memo if memo is not None else _Predictions()
         done = memo.retimed.get(float(speed))
         if done is not None:
             return done
