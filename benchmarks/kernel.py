@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import platform
 import statistics
-import time
 from typing import Any
 
 import numpy as np
@@ -75,43 +74,35 @@ MODES = {"ADS": (False, False), "MITIGATOR": (True, False), "RESPONSE": (True, T
 
 
 def run(frames: int = 200, sizes: tuple[int, ...] = (16, 64), repeat: int = 3,
-        config: KernelConfig | None = None, modes: tuple[str, ...] = tuple(MODES), rounds: int = 1,
-        pause: float = 0.0) -> dict[str, Any]:
+        config: KernelConfig | None = None, modes: tuple[str, ...] = tuple(MODES)) -> dict[str, Any]:
     """The rows of the report (module docstring) for the ``modes`` (keys of `MODES`); ``config`` defaults
-    to ``KernelConfig()``. Every row's frame sequence runs ``repeat`` times through a fresh kernel, in each
-    of ``rounds`` rounds over all rows, ``pause`` seconds apart: a frame's time is the least of its
-    ``rounds`` × ``repeat`` runs (the same computation each time; on a shared machine a slow spell of the
-    other tenants then has to last through every round to count)."""
+    to ``KernelConfig()``."""
     cfg = config if config is not None else KernelConfig()
-    result: dict[str, Any] = {"frame_ms": FRAME_MS, "repeat": repeat, "rounds": rounds, "config_digest": cfg.digest(),
+    result: dict[str, Any] = {"frame_ms": FRAME_MS, "repeat": repeat, "config_digest": cfg.digest(),
                               "machine": f"{platform.machine()}, Python {platform.python_version()}, "
                               f"{platform.system()}", "float_path": float_path_status(), "rows": []}
-    cases = [(n, mode) for n in sizes for mode in modes]
-    sequences = {(n, m): _frames(n, MODES[m][0], frames, crossing=MODES[m][1]) for n, m in cases}
-    best: dict[tuple[int, str], list[dict[str, float]]] = {case: [{} for _ in sequences[case]] for case in cases}
-    in_mode: dict[tuple[int, str], list[bool]] = {case: [False] * frames for case in cases}
-    for r in range(max(1, rounds)):
-        if r and pause > 0.0:
-            time.sleep(pause)  # measurement scheduling only: no decision reads the clock
-        for case in cases:
-            sequence = sequences[case]
+    for n in sizes:
+        for mode in modes:
+            hazard, crossing = MODES[mode]
+            sequence = _frames(n, hazard, frames, crossing=crossing)
+            best: list[dict[str, float]] = [{} for _ in sequence]  # per frame: least time of each key
+            in_mode = [False] * len(sequence)
             for _ in range(max(1, repeat)):
                 kernel = ArgusKernel(cfg)
                 for i, f in enumerate(sequence):
                     d = kernel.step(f)
                     # only frames in the intended mode (the first l frames of a takeover run are ADS)
-                    in_mode[case][i] = (d.controller is Control.MITIGATOR) == (case[1] != "ADS")
+                    in_mode[i] = (d.controller is Control.MITIGATOR) == (mode != "ADS")
                     for k in _KEYS:
                         if k in d.record["timings"]:
                             v = float(d.record["timings"][k])
-                            best[case][i][k] = min(v, best[case][i].get(k, math.inf))
-    for case in cases:
-        per = {k: [b[k] for b, keep in zip(best[case], in_mode[case], strict=True) if keep and k in b] for k in _KEYS}
-        row: dict[str, Any] = {"actors": case[0], "control": case[1], "frames": len(per["step_ms"])}
-        for k, values in per.items():
-            if values:
-                row[k] = _stats(values)
-        result["rows"].append(row)
+                            best[i][k] = min(v, best[i].get(k, math.inf))
+            per = {k: [b[k] for b, keep in zip(best, in_mode, strict=True) if keep and k in b] for k in _KEYS}
+            row: dict[str, Any] = {"actors": n, "control": mode, "frames": len(per["step_ms"])}
+            for k, values in per.items():
+                if values:
+                    row[k] = _stats(values)
+            result["rows"].append(row)
     result["worst_step_ms"] = max(r["step_ms"]["max"] for r in result["rows"] if "step_ms" in r)
     return result
 
