@@ -185,9 +185,8 @@ class Actor(_Value):
         return cls._with_issues(cls(_get(d, "id", where), _get(d, "kind", where), *vals), d, where)
 
 
-_SIGNAL_FLOATS: tuple[tuple[str, str], ...] = (("x", ""), ("y", ""), ("heading", ""))
 #: The float fields of a stop signal and of the nav point, and their rules (finite).
-POSE_FLOATS = _SIGNAL_FLOATS
+POSE_FLOATS: tuple[tuple[str, str], ...] = (("x", ""), ("y", ""), ("heading", ""))
 #: The rule of `Scene.speed_limit` (SPEC §6).
 SPEED_LIMIT_RULE = ">0"
 
@@ -216,7 +215,7 @@ class StopSignal(_Value):
         object.__setattr__(self, "kind", kind)
         if why:
             issues.append(("kind", why))
-        for name, _ in _SIGNAL_FLOATS:
+        for name, _ in POSE_FLOATS:
             v, why = _real(getattr(self, name))
             object.__setattr__(self, name, v)
             if why:
@@ -234,7 +233,7 @@ class StopSignal(_Value):
         self._reported(out, p, "id")
         if not self._reported(out, p, "kind"):
             _kind_problem(out, f"{p}.kind", self.kind, SignalKind)
-        for name, _ in _SIGNAL_FLOATS:
+        for name, _ in POSE_FLOATS:
             if not self._reported(out, p, name):
                 _check_real(out, f"{p}.{name}", getattr(self, name))
         if not self._reported(out, p, "state"):
@@ -246,14 +245,14 @@ class StopSignal(_Value):
         kind = self.kind.value if isinstance(self.kind, SignalKind) else self.kind
         state = self.state.value if isinstance(self.state, SignalState) else self.state
         d: dict[str, Any] = {"id": self.id, "kind": kind}
-        d.update({name: _jf(getattr(self, name)) for name, _ in _SIGNAL_FLOATS})
+        d.update({name: _jf(getattr(self, name)) for name, _ in POSE_FLOATS})
         d["state"] = state
         return self._json_issues(d)
 
     @classmethod
     def from_json(cls, d: Mapping[str, Any], where: str = "signal") -> StopSignal:
         """Inverse of ``to_json``; raises ``InputError`` only if ``d`` is structurally malformed."""
-        x, y, h = (_pf(_get(d, n, where), f"{where}.{n}") for n, _ in _SIGNAL_FLOATS)
+        x, y, h = (_pf(_get(d, n, where), f"{where}.{n}") for n, _ in POSE_FLOATS)
         obj = cls(_get(d, "id", where), _get(d, "kind", where), x, y, h, _get(d, "state", where))
         return cls._with_issues(obj, d, where)
 
@@ -502,7 +501,7 @@ class NavPoint(_Value):
 
     def __post_init__(self) -> None:
         issues: list[tuple[str, str]] = []
-        for name, _ in _SIGNAL_FLOATS:
+        for name, _ in POSE_FLOATS:
             v, why = _real(getattr(self, name))
             object.__setattr__(self, name, v)
             if why:
@@ -513,19 +512,19 @@ class NavPoint(_Value):
         """Non-finite position or heading (SPEC §6)."""
         p = path
         out: list[str] = []
-        for name, _ in _SIGNAL_FLOATS:
+        for name, _ in POSE_FLOATS:
             if not self._reported(out, p, name):
                 _check_real(out, f"{p}.{name}", getattr(self, name))
         return out
 
     def to_json(self) -> dict[str, Any]:
         """JSON-serialisable dict, field order (module docstring)."""
-        return self._json_issues({name: _jf(getattr(self, name)) for name, _ in _SIGNAL_FLOATS})
+        return self._json_issues({name: _jf(getattr(self, name)) for name, _ in POSE_FLOATS})
 
     @classmethod
     def from_json(cls, d: Mapping[str, Any], where: str = "nav_point") -> NavPoint:
         """Inverse of ``to_json``; raises ``InputError`` only if ``d`` is structurally malformed."""
-        x, y, h = (_pf(_get(d, n, where), f"{where}.{n}") for n, _ in _SIGNAL_FLOATS)
+        x, y, h = (_pf(_get(d, n, where), f"{where}.{n}") for n, _ in POSE_FLOATS)
         return cls._with_issues(cls(x, y, h), d, where)
 
 

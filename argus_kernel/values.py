@@ -30,7 +30,7 @@ from typing import Any, ClassVar, TypeVar, cast
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["RULES", "FloatArray", "InputError", "Issues", "satisfies"]
+__all__ = ["FloatArray", "InputError", "Issues", "satisfies"]
 
 
 FloatArray = npt.NDArray[np.float64]
@@ -164,13 +164,10 @@ def _items(value: object) -> tuple[tuple[object, ...], str | None]:
 # Checks used by problems()
 
 
-#: The rules of a float field (SPEC §6): "" finite, ">0" finite and positive, ">=0" finite and not negative.
-RULES = ("", ">0", ">=0")
-
-
 def satisfies(value: float, rule: str) -> bool:
-    """Whether ``value`` keeps ``rule`` (one of `RULES`): the test `_check_real` reports on, and the one the
-    kernel's fast input screen applies (argus_kernel/kernel.py), written once."""
+    """Whether ``value`` keeps ``rule`` (SPEC §6: "" finite, ">0" finite and positive, ">=0" finite and not
+    negative): the test `_check_real` reports on, and the one the kernel's fast input screen applies
+    (argus_kernel/kernel.py), written once."""
     if not math.isfinite(value):
         return False
     return not ((rule == ">0" and not value > 0) or (rule == ">=0" and not value >= 0))
