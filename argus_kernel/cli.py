@@ -88,8 +88,10 @@ def _verify(args: argparse.Namespace) -> int:
                 rows += [("", "", "", "", f"assumes: {a}") for a in res.assumptions]
             if "worst_step_ms" in res.measurements:
                 m = res.measurements
+                target = (f"; target {m['target_ms']:g} ms {'met' if m['target_met'] else 'EXCEEDED'} (a measurement, "
+                          "not part of the status)") if "target_ms" in m else ""
                 rows.append(("", "", "", "", f"measured on {m['machine']}: worst step {m['worst_step_ms']:.3f} ms "
-                             f"= {m['frame_fraction']:.1%} of a frame"))
+                             f"= {m['frame_fraction']:.1%} of a frame{target}"))
         for row in rows:
             first, *rest = textwrap.wrap(row[4], 78) or [""]
             print(f"{row[0]:8} {row[1]:9} {row[2]:9} {row[3]:>9}  {first}")
@@ -105,6 +107,7 @@ def _bench(args: argparse.Namespace) -> int:
     import importlib
 
     names = list(BENCHMARKS) if args.component == "all" else [args.component]
+    status = 0
     for name in names:
         module = importlib.import_module(f"argus_kernel.benchmarks.{name}")
         if args.profile:
@@ -121,7 +124,12 @@ def _bench(args: argparse.Namespace) -> int:
         else:
             result = module.run()
         print(json.dumps(result, indent=2) if args.json else module.report(result))
-    return 0
+        if args.bound_ms is not None and "worst_step_ms" in result:
+            over = result["worst_step_ms"] > args.bound_ms
+            print(f"worst step {result['worst_step_ms']:.3f} ms {'>' if over else '≤'} the bound "
+                  f"{args.bound_ms:g} ms: {'OVER the bound' if over else 'within the bound'}")
+            status = 1 if over else status
+    return status
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -222,6 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the benchmark under cProfile and print where the time goes, before the report")
     b.add_argument("--profile-top", type=int, default=40, metavar="N",
                    help="how many functions the profile lists (default: 40)")
+    b.add_argument("--bound-ms", type=float, default=None, metavar="MS",
+                   help="judge the kernel bench's worst step against MS milliseconds: exit 1 over it (F-d's "
+                   "target is 5; run it on the machine you deploy on, quiet)")
     b.set_defaults(func=_bench)
     s = sub.add_parser("simulate", help="closed-loop evaluation on the scenario library (paper RQ1, RQ3–RQ5)")
     s.add_argument("--scenarios", nargs="+", metavar="NAME|FILE|DIR",

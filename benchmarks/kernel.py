@@ -66,6 +66,32 @@ def float_path_status() -> dict[str, str]:
     return {c.source_fn.__name__: c.fallback or "compiled" for c in (SPEED_PROFILE, PREDICT_EGO_TRACKING)}
 
 
+def step_calls(frames: list[Frame], config: KernelConfig | None = None) -> list[int]:
+    """Per frame of ``frames`` (stepped in order through one fresh kernel), the number of Python and C
+    function calls one `ArgusKernel.step` makes (`sys.setprofile`): a measure of the step's work that,
+    unlike its time, does not depend on how busy the machine is (the same inputs and the same Python and
+    numpy give the same counts)."""
+    import sys
+
+    kernel = ArgusKernel(config if config is not None else KernelConfig())
+    count = [0]
+
+    def tally(_frame: object, event: str, _arg: object) -> None:
+        if event in ("call", "c_call"):
+            count[0] += 1
+
+    out = []
+    for f in frames:
+        count[0] = 0
+        sys.setprofile(tally)
+        try:
+            kernel.step(f)
+        finally:
+            sys.setprofile(None)
+        out.append(count[0])
+    return out
+
+
 def _stats(values: list[float]) -> dict[str, float]:
     return {"median": statistics.median(values), "p99": float(np.percentile(values, 99)), "max": max(values)}
 

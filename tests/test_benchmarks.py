@@ -109,3 +109,17 @@ def test_hostile_bench_reports_every_case_and_memory_stays_bounded() -> None:
     assert all(r["controller"] == "MITIGATOR" and r["reason"] for r in result["rows"] if r["case"] != "every count "
                "at its limit")
     assert result["obeyed_remembered"] <= 1024 and "worst hostile step" in hostile.report(result)
+
+
+@pytest.mark.parametrize(("worst", "code"), [(4.2, 0), (5.0, 0), (6.1, 1)])
+def test_bench_kernel_bound_ms_judges_the_worst_step(monkeypatch: pytest.MonkeyPatch,
+                                                     capsys: pytest.CaptureFixture[str], worst: float,
+                                                     code: int) -> None:
+    """`bench kernel --bound-ms 5`: the deployment machine's judgement of F-d's measured part (exit 1 over the
+    bound, at the bound within it); the bench itself is stubbed, so the test does not depend on this machine."""
+    monkeypatch.setattr(kernel_bench, "run", lambda: {"worst_step_ms": worst})
+    monkeypatch.setattr(kernel_bench, "report", lambda result: f"stub {result['worst_step_ms']}")
+    assert main(["bench", "kernel", "--bound-ms", "5"]) == code
+    out = capsys.readouterr().out
+    assert ("OVER the bound" in out) == (code == 1) and f"stub {worst}" in out
+    assert main(["bench", "kernel"]) == 0  # without a bound the bench only reports

@@ -41,7 +41,9 @@ ASSUMPTIONS: tuple[tuple[str, str], ...] = (
            "act on it."),
     ("A5", "The gate's code runs as CPython executes the translated subset (unbounded ints); the proof covers "
            "window sizes M ≤ 32 with N, R, l symbolic."),
-    ("A6", "Timing (F-d) is measured on the machine that ran the evidence, not bounded."),
+    ("A6", "Timing (F-d) is measured on the machine that ran the evidence, not bounded: the work per step is "
+     "bounded (checked), its duration on the deployment machine is the integrator's to confirm "
+     "(`argus-kernel bench kernel --bound-ms 5`)."),
     ("A7", "Composed safety (G0) assumes the plant and leaders of A2 and A3 at every frame; the kernel's "
            "assumption monitors (ego tracking, leader braking ≤ B_lead, frame period) detect violations larger "
            "than their tolerances and then let the mitigator drive; a leader that becomes tracked already "
@@ -125,7 +127,8 @@ ROOT = Node("G-top", "Goal", "While ADS + Argus drive, the state stays in Φ_saf
             Node("A5", "Assumption", dict(ASSUMPTIONS)["A5"]),
             _sol("Sn-d1", "Gate proofs about the shipped code (z3, every M ≤ 32).", "G1", "G2", "G3", "G4", "G5",
                  "G6", "G7", "G8", "G9"),
-            _sol("Sn-d2", "Measured worst-case step time against the 50 ms frame.", "F-d"),
+            _sol("Sn-d2", "Bounded work per step (checked on the shipped code) and the measured worst-case step "
+                 "time against its 5 ms target.", "F-d"),
         )),
         Node("G-e", "Goal", "(e) Composed (revision 2): whatever the ADS commands, every kernel step keeps every "
              "tracked leader's state in J (Φ_safe with the committed acceleration), so no rear-end.", children=(
