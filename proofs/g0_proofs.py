@@ -196,7 +196,8 @@ def _compose(code: G0Code, M: int, tag: str) -> _Composed:
     stop = fc._q(d.STOP_COMMAND)
     command = z3.If(source == d.FROM_ADS, ads_cmd, z3.If(source == d.FROM_PLAN, plan_cmd, stop))
     premise = [
-        gp._domain(M, N, R, l), env_v >= 0,  # envelope_speed never returns below 0 (its last branch is 0)
+        gp.constructed(code.gate, M, N, R, l),  # a gate TakeoverGate(M, N, R, l) builds (its source)
+        env_v >= 0,  # envelope_speed never returns below 0 (its last branch is 0)
         ads_cmd >= 0,  # validated: ADS speeds are finite and ≥ 0 (else an input error)
         imminent_premise,  # the kernel's imminent flag (ArgusKernel.step, _composed)
         z3.Implies(z3.Not(errors), z3.And(plan_cmd >= 0, plan_cmd <= env_v)),  # F-c.envelope-idm
@@ -434,7 +435,8 @@ def run_g0_claims(*, keep_smt2: bool = False, progress: Progress = None) -> list
         id="G0", statement=G0_STATEMENT, status="PROVED" if ok else "UNKNOWN", expected="PROVED",
         seconds=round(time.perf_counter() - t0, 3),
         bound="all dt, b_ego > 0 (normalised, dimension-checked), B_lead ≥ b_phys ≥ b_ego, a_max ≥ 0, margin ≥ 0, "
-              "gate N, R ≥ 1, 1 ≤ l ≤ M, M of each shipped preset that claims composed safety",
+              "every gate N, R, l TakeoverGate accepts (its translated constructor), M of each shipped preset that "
+              "claims composed safety",
         assumptions=_assumptions(cfg),
         method="z3 over the translation of ArgusKernel._dispatch composed with TakeoverGate.step, "
                "dispatch.switching_condition, envelope_speed and F-c's plant and leader model; induction "

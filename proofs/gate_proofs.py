@@ -3,7 +3,10 @@
 How (see docs/proofs.md):
 
 * The transition is `proofs.translate.translate` applied to the *source text* of `TakeoverGate.step`;
-  the initial state is the same translation of `TakeoverGate._reset`. Nothing here re-models the gate.
+  the initial state and the parameter domain are the same translation of `TakeoverGate.__init__`, with
+  its calls of `gate_domain_violation` and `_reset` translated from their sources: the claims hold for
+  the gates the constructor builds, so a domain rule dropped from the code is a counterexample (mutants
+  ``domain_check_dropped``, ``domain_rule_dropped``). Nothing here re-models the gate.
 * The specification is SPEC §2's mathematical model, carried as ghost state computed from the inputs
   (and, for the trace claims, from the dispatched controller): the sliding windows of the last
   min(k, M) collision / signal pushes (newest first), the unbounded trailing-ones run of the stall stream
@@ -12,7 +15,7 @@ How (see docs/proofs.md):
 * Each claim is proved by 1-induction with one strengthening invariant `_invariant` (the refinement
   relation of G7 plus lemmas such as "trailing zeros bound the window counts"): Init ⇒ Inv,
   Inv ∧ T ⇒ Inv′, and Inv ∧ T ⇒ claim, for every window size M = 1 … M_MAX (the ring buffers are
-  concrete lists of M cells) and *symbolic, unbounded* N, R ≥ 1 and 1 ≤ l ≤ M.
+  concrete lists of M cells) and *symbolic, unbounded* N, R, l that the constructor accepts.
 * Deliberately wrong variants of the source (`MUTANTS`) go through the same translation; bounded model
   checking from the initial state gives each a concrete counterexample trace, which is replayed on the
   compiled mutant and judged by the independent reference `proofs.gate_reference`.
@@ -20,20 +23,28 @@ How (see docs/proofs.md):
 
 from __future__ import annotations
 
-import ast
 import multiprocessing
 import os
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import z3
 from argus_kernel.proofs.claims import ClaimResult, SmtQuery, Status, smt2_of
+from argus_kernel.proofs.gate_concrete import SAMPLE, compiled_gate, concrete_counterexample, differential
+from argus_kernel.proofs.gate_model import _CONSTS as _CONSTS  # re-exported: the gate's users read them here
+from argus_kernel.proofs.gate_model import GateCode as GateCode
+from argus_kernel.proofs.gate_model import _construct as _construct
+from argus_kernel.proofs.gate_model import _params as _params
+from argus_kernel.proofs.gate_model import _Step as _Step
+from argus_kernel.proofs.gate_model import _sym_state as _sym_state
+from argus_kernel.proofs.gate_model import _transition as _transition
+from argus_kernel.proofs.gate_model import constructed as constructed
+from argus_kernel.proofs.gate_model import shipped_code as shipped_code
 from argus_kernel.proofs.gate_reference import ReferenceGate, trace_violations
-from argus_kernel.proofs.translate import method_source, translate
+from argus_kernel.proofs.translate import TranslationError
 
-from argus_kernel import gate as gate_module
 from argus_kernel.control import Control, HazardFlags
 from argus_kernel.gate import STATE_SLOTS, TakeoverGate
 
@@ -49,8 +60,6 @@ __all__ = [
 ]
 
 M_MAX = 32
-_CONSTS: dict[str, Any] = {"_ADS": z3.BoolVal(False), "_MITIGATOR": z3.BoolVal(True)}
-
 CLAIMS: dict[str, str] = {
     "G1": "Zero-latency takeover: ADS before the step and condition 3 met ⇒ the step returns MITIGATOR.",
     "G2": "No spurious takeover: ADS → MITIGATOR only when condition 3 (on the sliding windows) holds or "
@@ -70,38 +79,9 @@ CLAIMS: dict[str, str] = {
 }
 
 
-@dataclass(frozen=True)
-class GateCode:
-    """The source of the two translated methods: the shipped ones or a mutant's."""
-
-    name: str
-    step_src: str
-    reset_src: str
-
-
-def shipped_code() -> GateCode:
-    """The shipped sources of `TakeoverGate.step` and `TakeoverGate._reset`, which G1–G9 are proved about."""
-    return GateCode("shipped", method_source(TakeoverGate.step), method_source(TakeoverGate._reset))
-
-
 # --------------------------------------------------------------------------------------------------------
 # symbolic state, transition, ghost specification
 # --------------------------------------------------------------------------------------------------------
-
-def _params(tag: str = "") -> tuple[Any, Any, Any]:
-    return z3.Int(f"N{tag}"), z3.Int(f"R{tag}"), z3.Int(f"l{tag}")
-
-
-def _sym_state(M: int, N: Any, R: Any, l: Any, tag: str) -> dict[str, Any]:
-    return {
-        "_M": M, "_N": N, "_R": R, "_l": l,
-        "_mit": z3.Bool(f"mit_{tag}"),
-        "_bc": [z3.Bool(f"bc{j}_{tag}") for j in range(M)],
-        "_bs": [z3.Bool(f"bs{j}_{tag}") for j in range(M)],
-        "_i": z3.Int(f"i_{tag}"), "_nc": z3.Int(f"nc_{tag}"), "_ns": z3.Int(f"ns_{tag}"),
-        "_run": z3.Int(f"run_{tag}"), "_clean": z3.Int(f"clean_{tag}"),
-    }
-
 
 def _sym_ghost(M: int, tag: str) -> dict[str, Any]:
     return {
@@ -118,26 +98,9 @@ def _ghost_init(M: int) -> dict[str, Any]:
 
 
 def _init(code: GateCode, M: int, N: Any, R: Any, l: Any) -> tuple[dict[str, Any], list[Any]]:
-    placeholder = _sym_state(M, N, R, l, "uninit")
-    tr = translate(code.reset_src, placeholder, {}, _CONSTS, must_return=False)
-    state = {k: ([z3.simplify(x) for x in v] if isinstance(v, list) else
-                 (z3.simplify(v) if z3.is_expr(v) else v)) for k, v in tr.state.items()}
-    return state, [o.formula for o in tr.obligations]
-
-
-@dataclass
-class _Step:
-    post: dict[str, Any]
-    out: Any  # z3 Bool: True = MITIGATOR
-    obligations: list[Any]
-    reads: set[str]
-    writes: set[str]
-
-
-def _transition(code: GateCode, pre: dict[str, Any], c: Any, s: Any, st: Any, im: Any) -> _Step:
-    tr = translate(code.step_src, pre, {"flags": {"collision": c, "signal": s, "stall": st, "imminent": im}},
-                   _CONSTS, must_return=True)
-    return _Step(tr.state, tr.returned, [o.formula for o in tr.obligations], tr.reads, tr.writes)
+    """The state `TakeoverGate(M, N, R, l)` builds, and the condition that it builds one (`_construct`)."""
+    state, ok = _construct(code, M, N, R, l)
+    return state, [ok]
 
 
 def _ghost_step(g: dict[str, Any], mit_pre: Any, out: Any, c: Any, s: Any, st: Any, im: Any) -> dict[str, Any]:
@@ -202,19 +165,11 @@ def _invariant(st: dict[str, Any], g: dict[str, Any], M: int) -> Any:
     return z3.And(parts)
 
 
-def _domain(M: int, N: Any, R: Any, l: Any) -> Any:
-    """SPEC §2 parameter domain: M, N, R ≥ 1 and 1 ≤ l ≤ M (M is concrete here)."""
-    return z3.And(N >= 1, R >= 1, l >= 1, l <= M)
-
-
-#: Extra parameter conditions of a claim beyond the SPEC domain (each proved exact in `_exactness`).
-_EXTRA_DOMAIN: dict[str, Callable[[int, Any, Any, Any], Any]] = {
-    "G5": lambda M, N, R, l: R >= M - l + 1,
-    "G6": lambda M, N, R, l: R >= M - l,
-}
+_DOMAIN_TEXT = ("all N, R, l (unbounded ints) for which TakeoverGate(M, N, R, l) returns a gate: the translated "
+                "source of its constructor and of gate_domain_violation (today N, R ≥ 1, 1 ≤ l ≤ M, R ≥ M − l + 1)")
 _BOUND_TEXT = {
-    "G5": "every M ≤ 32; all N, R ≥ 1, 1 ≤ l ≤ M with R ≥ M − l + 1 (exact: fails for every R ≤ M − l)",
-    "G6": "every M ≤ 32; all N, R ≥ 1, 1 ≤ l ≤ M with R ≥ M − l (exact: fails for every R < M − l)",
+    "G5": f"every M ≤ 32; {_DOMAIN_TEXT}; exact: the shipped step fails G5 for every R ≤ M − l",
+    "G6": f"every M ≤ 32; {_DOMAIN_TEXT}; exact: the shipped step fails G6 for every R < M − l",
 }
 
 
@@ -325,7 +280,7 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
     N, R, l = _params()
     notes: list[str] = []
     ok = {cid: True for cid in CLAIMS}
-    dom = _domain(M, N, R, l)
+    dom = constructed(code, M, N, R, l)
 
     init, init_obl = _init(code, M, N, R, l)
     base = z3.Solver()
@@ -353,8 +308,7 @@ def _prove_size(code: GateCode, M: int, keep_smt2: bool, queries: list[SmtQuery]
         return _SizeResult({cid: False for cid in CLAIMS}, notes)
 
     for cid in CLAIMS:
-        extra = _EXTRA_DOMAIN.get(cid)
-        claim_premise = premise + ([extra(M, N, R, l)] if extra is not None else [])
+        claim_premise = premise
         witness = _split_check(f"M={M} {cid}: non-vacuity (premise satisfiable)",
                                [*claim_premise, _antecedent(cid, pre, step, g, (c, s, st, im))],
                                *args, want=z3.sat)
@@ -443,28 +397,21 @@ class Mutant:
     edits: tuple[tuple[str, str], ...]
 
     def code(self) -> GateCode:
-        """The mutant's `GateCode`: the shipped source of `method` with `edits` applied (ValueError unless each `old`
-        occurs exactly once), the other method's source unchanged."""
+        """The mutant's `GateCode`: the shipped source of `method` ("step", "_reset", "__init__" or "domain",
+        `gate_domain_violation`) with `edits` applied (ValueError unless each `old` occurs exactly once), the
+        other sources unchanged."""
         base = shipped_code()
-        src = base.step_src if self.method == "step" else base.reset_src
+        field_of = {"step": "step_src", "_reset": "reset_src", "__init__": "init_src", "domain": "domain_src"}
+        src = getattr(base, field_of[self.method])
         for old, new in self.edits:
             if src.count(old) != 1:
                 raise ValueError(f"mutant {self.name}: {old!r} occurs {src.count(old)} times")
             src = src.replace(old, new)
-        if self.method == "step":
-            return GateCode(self.name, src, base.reset_src)
-        return GateCode(self.name, base.step_src, src)
+        return replace(base, name=self.name, **{field_of[self.method]: src})
 
     def gate_class(self) -> type[TakeoverGate]:
         """The mutant compiled into a real gate class (same module globals as the shipped gate)."""
-        code = self.code()
-        namespace: dict[str, Any] = dict(vars(gate_module))
-        exec(compile(ast.parse(code.step_src), f"<mutant {self.name} step>", "exec"), namespace)
-        step_fn = namespace["step"]
-        exec(compile(ast.parse(code.reset_src), f"<mutant {self.name} reset>", "exec"), namespace)
-        reset_fn = namespace["_reset"]
-        return type(f"Mutant_{self.name}", (TakeoverGate,), {"step": step_fn, "_reset": reset_fn,
-                                                              "__slots__": ()})
+        return compiled_gate(self.code())
 
 
 MUTANTS: tuple[Mutant, ...] = (
@@ -495,19 +442,25 @@ MUTANTS: tuple[Mutant, ...] = (
            "step", (("run >= self._N", "run >= self._N - 1"),)),
     Mutant("index_wrap_off_by_one", "G8", "the ring index wraps one slot late (out of bounds)",
            "step", (("if i == self._M:", "if i > self._M:"),)),
+    Mutant("domain_check_dropped", "G5", "the constructor ignores the gate-domain check (any M, N, R, l)",
+           "__init__", (("violation = gate_domain_violation(M, N, R, l)", "violation = None"),)),
+    Mutant("alias_after_rebind", "G7", "Bc is rebound to a fresh list after its alias is taken, so the push "
+           "lands in the old list (an alias the translator refuses; the concrete search refutes it)",
+           "step", (("    bs = self._bs\n", "    bs = self._bs\n    self._bc = [False] * self._M\n"),)),
+    Mutant("domain_rule_dropped", "G5", "the gate domain leaves out R ≥ M − l + 1 (only the G6 rule R ≥ M − l)",
+           "domain", (("    if R < M - l + 1:", "    if False:"),)),
 )
 
 
 def bmc_counterexample(code: GateCode, cid: str, *, max_m: int = 5, depth: int = 14,
                        max_param: int = 6) -> dict[str, Any] | None:
-    """Shortest trace from the initial state violating `cid` (M ≤ max_m, N, R ≤ max_param), or None."""
+    """Shortest trace from the initial state violating `cid` (M ≤ max_m, 0 ≤ N, R ≤ max_param, l ≥ 0, for
+    the parameters the constructor of `code` accepts), or None."""
     for M in range(1, max_m + 1):
         N, R, l = _params("_bmc")
         solver = z3.Solver()
-        solver.add(_domain(M, N, R, l), N <= max_param, R <= max_param)
-        extra = _EXTRA_DOMAIN.get(cid)
-        if extra is not None:
-            solver.add(extra(M, N, R, l))
+        solver.add(constructed(code, M, N, R, l), N <= max_param, R <= max_param,
+                   N >= 0, R >= 0, l >= 0)  # a search: parameters the reference model can run
         state, _ = _init(code, M, N, R, l)
         g = _ghost_init(M)
         inputs: list[tuple[Any, Any, Any, Any]] = []
@@ -566,9 +519,32 @@ def replay_counterexample(mutant: Mutant, cex: dict[str, Any]) -> list[str]:
 _ASSUMPTIONS = [
     "The flags are any booleans: no assumption on the hazard monitor.",
     "The gate code is CPython executing the translated subset (ints are unbounded, bools are 0/1).",
-    "Window sizes M = 1 … 32 exhaustively (the ring buffers are concrete lists of M cells); N, R "
-    "symbolic and unbounded; l symbolic in 1 … M.",
+    "Window sizes M = 1 … 32 exhaustively (the ring buffers are concrete lists of M cells); N, R, l "
+    "symbolic and unbounded, restricted only by what the translated constructor accepts.",
+    "The constructor's arguments are ints (gate_domain_violation rejects any other type, bool included, "
+    "before its rules: tests/test_gate.py); the translation reads isinstance by the term's sort.",
 ]
+
+
+def _differential_job(code: GateCode, sample: int | None) -> dict[str, Any]:
+    return differential(code, sample=SAMPLE if sample is None else sample)
+
+
+def _concrete(code: GateCode) -> dict[str, Any] | None:
+    return concrete_counterexample(code)
+
+
+def _differential_text(diff: dict[str, Any]) -> str:
+    if "refused" in diff:
+        return f"translation validation: not run, the translator refuses the code ({diff['refused']})"
+    sizes = ", ".join(f"M = {p['M']}: {p['cases']:,} {'(all)' if p['exhaustive'] else '(sampled)'}"
+                      for p in diff["per_m"])
+    bad = sum(p["disagreements"] for p in diff["per_m"])
+    return (f"translation validation: the compiled step and its z3 translation {'agree' if diff['ok'] else 'DISAGREE'}"
+            f" on {diff['cases']:,} (state, flags) cases ({sizes}; {bad} disagreements; the vectorised z3 "
+            f"evaluator checked against z3's own on {diff['evaluator_checked']} cases, "
+            f"{diff['evaluator_disagreements']} disagreements); the constructor's domain on "
+            f"{diff['domain']['cases']:,} (M, N, R, l), {diff['domain']['disagreements']} disagreements")
 
 
 def _prove_size_job(job: tuple[GateCode, int, bool, int]) -> tuple[int, _SizeResult, list[SmtQuery]]:
@@ -579,8 +555,11 @@ def _prove_size_job(job: tuple[GateCode, int, bool, int]) -> tuple[int, _SizeRes
 
 def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: int = 60_000,
                     progress: Callable[[str], None] | None = None,
-                    code: GateCode | None = None, jobs: int | None = None) -> list[ClaimResult]:
-    """Prove G1–G9 for `code` (default: the shipped gate) and attach each claim's mutant evidence."""
+                    code: GateCode | None = None, jobs: int | None = None,
+                    differential_sample: int | None = None) -> list[ClaimResult]:
+    """Prove G1–G9 for `code` (default: the shipped gate), validate the translation against CPython
+    (`gate_concrete.differential`) and attach each claim's mutant evidence. Code the translator refuses gets
+    no proof (UNKNOWN) and, where the concrete search finds one, a counterexample (REFUTED)."""
     code = code or shipped_code()
     queries: list[SmtQuery] = []
     ok = {cid: True for cid in CLAIMS}
@@ -588,21 +567,33 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
     seconds = {cid: 0.0 for cid in CLAIMS}
     sizes = list(range(max_m, 0, -1))  # largest first: better load balance
     workers = max(1, min(jobs if jobs is not None else (os.cpu_count() or 1), len(sizes)))
-    if workers > 1:
-        ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(workers) as pool:
-            per_size = []
-            for done, item in enumerate(pool.imap(_prove_size_job, [(code, M, keep_smt2, timeout_ms)
-                                                                      for M in sizes]), 1):
-                per_size.append(item)
+    per_size: list[tuple[int, _SizeResult, list[SmtQuery]]] = []
+    refused: str | None = None  # the translator's refusal of the code under proof
+    try:
+        if workers > 1:
+            ctx = multiprocessing.get_context("spawn")
+            with ctx.Pool(workers) as pool:
+                diff_job = pool.apply_async(_differential_job, (code, differential_sample))
+                for done, item in enumerate(pool.imap(_prove_size_job, [(code, M, keep_smt2, timeout_ms)
+                                                                          for M in sizes]), 1):
+                    per_size.append(item)
+                    if progress:
+                        progress(f"gate proofs: window size M = {item[0]} done ({done}/{len(sizes)})")
+                diff = diff_job.get()
+        else:
+            for done, M in enumerate(sizes, 1):
+                per_size.append(_prove_size_job((code, M, keep_smt2, timeout_ms)))
                 if progress:
-                    progress(f"gate proofs: window size M = {item[0]} done ({done}/{len(sizes)})")
-    else:
-        per_size = []
-        for done, M in enumerate(sizes, 1):
-            per_size.append(_prove_size_job((code, M, keep_smt2, timeout_ms)))
-            if progress:
-                progress(f"gate proofs: window size M = {M} done ({done}/{len(sizes)})")
+                    progress(f"gate proofs: window size M = {M} done ({done}/{len(sizes)})")
+            diff = _differential_job(code, differential_sample)
+    except TranslationError as exc:
+        refused = str(exc)
+        per_size, diff = [], {"ok": False, "refused": refused}
+        notes.append(f"the translator refuses the {code.name} gate ({refused}): nothing is proved about it")
+        for cid in CLAIMS:
+            ok[cid] = False
+    if progress:
+        progress("gate proofs: translation validation " + ("passed" if diff.get("ok") else "FAILED"))
     for _M, res, size_queries in sorted(per_size, key=lambda item: item[0]):
         queries += size_queries
         for q in size_queries:
@@ -621,6 +612,7 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
     t_exact = time.perf_counter() - t0
 
     results: list[ClaimResult] = []
+    own_concrete: list[dict[str, Any] | None] | None = None
     for cid, statement in CLAIMS.items():
         if progress:
             progress(f"gate mutants: {cid}")
@@ -638,7 +630,14 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
                 details.append(f"mutant {mut.name} does not apply to the code under proof ({err}): the "
                                "mutation evidence is missing")
                 continue
-            cex = bmc_counterexample(mut_code, cid)
+            try:
+                cex = bmc_counterexample(mut_code, cid)
+            except TranslationError as exc:  # refused: only a concrete run can show it wrong
+                cex = _concrete(mut_code)
+                if cex is not None and cid in cex["violates"]:
+                    cex["refused"] = str(exc)
+                else:
+                    cex = None
             if cex is None:
                 ok[cid] = False
                 details.append(f"mutant {mut.name} ({mut.description}) was NOT rejected: proof too weak")
@@ -655,9 +654,17 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
             seconds[cid] += t_exact / 2
             details.append("exactness: the shipped gate violates the claim for every M ≤ "
                            f"{max_m}, l ≤ M and R outside the condition (witness traces)")
+        details.append(_differential_text(diff))
+        if not diff.get("ok"):
+            ok[cid] = False
         status: Status = "PROVED" if ok[cid] else "UNKNOWN"
         if not ok[cid]:  # the code under proof fails: look for a concrete trace from the initial state
-            own = bmc_counterexample(code, cid)
+            if refused is None:
+                own = bmc_counterexample(code, cid)
+            else:
+                if own_concrete is None:
+                    own_concrete = [_concrete(code)]
+                own = own_concrete[0] if own_concrete[0] and cid in own_concrete[0]["violates"] else None
             if own is not None:
                 status = "REFUTED"
                 own["description"] = f"the {code.name} gate violates {cid}: shortest trace from the initial state"
@@ -667,13 +674,15 @@ def run_gate_claims(*, max_m: int = M_MAX, keep_smt2: bool = False, timeout_ms: 
         results.append(ClaimResult(
             id=cid, statement=statement, status=status, expected="PROVED",
             seconds=seconds[cid] + time.perf_counter() - t1,
-            bound=_BOUND_TEXT.get(cid, f"every M ≤ {max_m}; all N, R ≥ 1 and 1 ≤ l ≤ M (SPEC domain)"),
+            bound=_BOUND_TEXT.get(cid, f"every M ≤ {max_m}; {_DOMAIN_TEXT}"),
             assumptions=list(_ASSUMPTIONS),
-            method="z3 1-induction over the translated source of TakeoverGate.step/_reset; "
-                   "BMC counterexamples for the mutants",
+            method="z3 1-induction over the translated source of TakeoverGate.step/_reset, for the gates the "
+                   "translated TakeoverGate.__init__ / gate_domain_violation accept; BMC counterexamples for the "
+                   "mutants",
             counterexamples=cexs, details=details,
             queries=[q for q in queries if f" {cid}:" in q.name] +
                     ([q for q in queries if " base" in q.name or " step" in q.name] if cid == "G7" else []),
-            artifacts=["argus_kernel/gate.py", "proofs/gate_proofs.py", "proofs/translate.py"],
+            artifacts=["argus_kernel/gate.py", "argus_kernel/gate_domain.py", "proofs/gate_proofs.py",
+                       "proofs/translate.py"],
         ))
     return results

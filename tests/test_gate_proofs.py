@@ -8,6 +8,7 @@ import sys
 
 import pytest
 from argus_kernel.proofs import gate_proofs as gp
+from argus_kernel.proofs.gate_concrete import concrete_counterexample
 from argus_kernel.proofs.translate import TranslationError, translate
 
 
@@ -22,10 +23,16 @@ def test_G1_G9_proved_for_small_windows() -> None:
 @pytest.mark.parametrize("mutant", gp.MUTANTS, ids=lambda m: f"{m.target}-{m.name}")
 def test_each_mutant_is_rejected_with_a_concrete_counterexample(mutant: gp.Mutant) -> None:
     # the proof of the mutant's target claim fails ...
-    results = {r.id: r for r in gp.run_gate_claims(max_m=4, jobs=1, code=mutant.code())}
+    results = {r.id: r for r in gp.run_gate_claims(max_m=4, jobs=1, code=mutant.code(), differential_sample=2000)}
     assert results[mutant.target].status != "PROVED"
+    try:
+        cex = gp.bmc_counterexample(mutant.code(), mutant.target)
+    except TranslationError:  # refused by the translator: verify refutes it by the concrete search
+        assert results[mutant.target].status == "REFUTED", results[mutant.target].details
+        found = concrete_counterexample(mutant.code())
+        assert found is not None and mutant.target in found["violates"], found
+        return
     # ... with a trace from the initial state that the compiled mutant really produces,
-    cex = gp.bmc_counterexample(mutant.code(), mutant.target)
     assert cex is not None
     # ... and that the independent reference judges to violate the claim.
     assert mutant.target in gp.replay_counterexample(mutant, cex), cex
