@@ -4,8 +4,16 @@ docs/mitigator-verification.md#background, verified ACC and discrete time).
 The mitigator dispatches ``min(IDM speed, envelope_speed(...))``. This module holds the envelope and the
 safe set it keeps invariant; `proofs/fc_proofs.py` proves the claims below about *this source text* (via
 `proofs.translate`), so the functions marked "translated" are written in the translator's subset:
-assignments, ``if``/``else``, ``+ − *``, single comparisons, ``and``/``or``/``not``, ``return``, integer
-literals and the named float constants ``_HALF``, ``_ZERO``, ``_SLACK`` (no division, no calls).
+assignments, ``if``/``else``, ``+ − *`` and division by a literal, single comparisons, ``and``/``or``/``not``,
+``return``, integer literals, the named float constants ``_HALF``, ``_ZERO``, ``_SLACK`` and calls of
+`exact` (which the proofs read as the identity: they reason in the reals that `exact` computes in).
+
+Floats (docs/specification.md §5 F-c, "float soundness"): the admissibility test that decides the
+envelope, B·(c + b·dt/2)² ≤ N, is evaluated in exact rationals (`exact`, Python's `fractions`) on the
+float inputs, with N computed by the same `envelope_radicand` on those rationals. Only the candidate c
+and its square root are floats; whatever they are, the command returned passes the exact test, so the
+real-arithmetic proof holds of the float code for the state the kernel measured. Before this, the float
+test passed where the exact one failed (by 1e-14 relative), and a run at the envelope left J by 1e-12.
 
 Model (every assumption of the proof; docs/mitigator-verification.md):
 
@@ -54,6 +62,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
+from typing import TypeVar
 
 __all__ = [
     "EnvelopeParams",
@@ -62,6 +72,7 @@ __all__ = [
     "envelope_radicand",
     "envelope_select",
     "envelope_speed",
+    "exact",
     "phi_safe",
     "phi_safe_min_gap",
     "restart_gap",
@@ -71,6 +82,21 @@ __all__ = [
 _HALF = 0.5
 _ZERO = 0.0
 _SLACK = 1e-9  # relative step back when the float square root rounds above the exact envelope
+
+Num = TypeVar("Num", float, Fraction)
+
+
+_BEYOND = Fraction(10) ** 400  # larger than every float
+
+
+def exact(x: float) -> Fraction:
+    """The exact rational value of a float (not translated: the proofs read it as the identity, since they
+    reason in the reals it computes in). Total, as the runtime must be: ±inf map beyond every float with
+    their sign and nan to −`_BEYOND`, so that a non-finite gap, speed or candidate fails the admissibility
+    test (the envelope is then the stop command 0) instead of raising."""
+    if math.isfinite(x):
+        return Fraction(x)
+    return _BEYOND if x > 0 else -_BEYOND
 
 
 @dataclass(frozen=True)
@@ -163,34 +189,37 @@ def phi_safe_min_gap(v: float, v_lead: float, *, dt: float, b_ego: float, B_lead
     return hi
 
 
-def envelope_radicand(v: float, gap: float, v_lead: float, *, dt: float, b_ego: float, B_lead: float,
-                      a_max: float, margin: float) -> float:
-    """N = B·b·R_w + b·v_l² (translated), so that the envelope is sqrt(N / B) − b·dt/2.
+def envelope_radicand(v: Num, gap: Num, v_lead: Num, *, dt: Num, b_ego: Num, B_lead: Num,
+                      a_max: Num, margin: Num) -> Num:
+    """N = B·b·R_w + b·v_l² (translated), so that the envelope is sqrt(N / B) − b·dt/2: in floats for the
+    square root, in exact rationals for the admissibility test (`envelope_speed`).
 
     ``pending`` and ``v_end`` are the ego's displacement and speed after the latency frame at the worst
     pending acceleration a_max; R_w = 2(gap − margin − pending) − v_end·dt.
     """
-    pending = v * dt + _HALF * a_max * dt * dt
+    pending = v * dt + a_max * dt * dt / 2
     v_end = v + a_max * dt
     room = 2 * (gap - margin - pending) - v_end * dt
     return B_lead * b_ego * room + b_ego * v_lead * v_lead
 
 
-def envelope_select(root: float, radicand: float, *, dt: float, b_ego: float, B_lead: float) -> float:
-    """The envelope from root ≈ sqrt(radicand / B) (translated).
+def envelope_select(root: float, radicand: Fraction, *, dt: float, b_ego: float, B_lead: float) -> float:
+    """The envelope from root ≈ sqrt(radicand / B) (translated); `radicand` is N in exact rationals.
 
-    c = root − b·dt/2 is returned only if it passes the exact admissibility test B·(c + b·dt/2)² ≤ N
-    (the proof holds for *any* root, so a rounded square root cannot make the envelope unsound); one
-    step back by a relative 1e-9 absorbs rounding; else 0 (a stop command, always admissible).
+    c = root − b·dt/2 is returned only if it passes the admissibility test B·(c + b·dt/2)² ≤ N, evaluated
+    exactly (`exact`; the proof holds for *any* root, so a rounded square root cannot make the envelope
+    unsound); one step back by a relative 1e-9 absorbs the root's rounding; else 0 (a stop command, always
+    admissible).
     """
     half_brake = _HALF * b_ego * dt
+    exact_half = exact(b_ego) * exact(dt) / 2
     c = root - half_brake
     if c <= 0:
         return _ZERO
-    if B_lead * (c + half_brake) * (c + half_brake) <= radicand:
+    if exact(B_lead) * (exact(c) + exact_half) * (exact(c) + exact_half) <= radicand:
         return c
     c = c - _SLACK * (1 + c)
-    if c > 0 and B_lead * (c + half_brake) * (c + half_brake) <= radicand:
+    if c > 0 and exact(B_lead) * (exact(c) + exact_half) * (exact(c) + exact_half) <= radicand:
         return c
     return _ZERO
 
@@ -218,7 +247,9 @@ def envelope_speed(v: float, gap: float, v_lead: float, *, dt: float, b_ego: flo
     """
     radicand = envelope_radicand(v, gap, v_lead, dt=dt, b_ego=b_ego, B_lead=B_lead, a_max=a_max, margin=margin)
     root = sqrt_ratio(radicand, B_lead)
-    return envelope_select(root, radicand, dt=dt, b_ego=b_ego, B_lead=B_lead)
+    exact_radicand = envelope_radicand(exact(v), exact(gap), exact(v_lead), dt=exact(dt), b_ego=exact(b_ego),
+                                       B_lead=exact(B_lead), a_max=exact(a_max), margin=exact(margin))
+    return envelope_select(root, exact_radicand, dt=dt, b_ego=b_ego, B_lead=B_lead)
 
 
 def actuator_acceleration(v: float, v_cmd: float, *, dt: float, b_phys: float, a_max: float) -> float:

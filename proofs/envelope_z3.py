@@ -41,6 +41,10 @@ def _q(x: float | int | str | Fraction) -> Any:
 _NUM_CONSTS: dict[str, Any] = {"_HALF": _q(envelope_module._HALF), "_ZERO": _q(envelope_module._ZERO),
                                "_SLACK": _q(envelope_module._SLACK)}
 
+_EXACT = {"exact": lambda args, alive, ex: args[0]}
+"""`envelope.exact` (a float's exact rational value) is the identity on the reals the proofs reason in."""
+
+
 def _fn_params(source: str) -> tuple[list[str], list[str]]:
     fn = next(n for n in ast.parse(source).body if isinstance(n, ast.FunctionDef))
     return [a.arg for a in fn.args.args], [a.arg for a in fn.args.kwonlyargs]
@@ -71,7 +75,7 @@ class _Ctx:
     def fn(self, source: str, pos: dict[str, Any], kw: dict[str, Any] | None = None) -> Any:
         """The translated return value of the function in `source` (parameters by keyword from self.p)."""
         consts = {**_NUM_CONSTS, **(kw if kw is not None else self.p)}
-        tr = translate(source, {}, pos, consts, must_return=True)
+        tr = translate(source, {}, pos, consts, must_return=True, calls=_EXACT)
         self.obligations += [o.formula for o in tr.obligations]
         return tr.returned
 
@@ -120,7 +124,8 @@ class _Ctx:
 
 def _compose(ctx: _Ctx, args: dict[str, Any], root: str) -> Any:
     """Execute the source of `envelope_speed`: only `x = f(...)` and `return f(...)` with f one of
-    envelope_radicand, envelope_select (translated) and sqrt_ratio (modelled), arguments names."""
+    envelope_radicand, envelope_select (translated) and sqrt_ratio (modelled), arguments names or
+    `exact(name)` (the identity on the reals)."""
     tree = ast.parse(ctx.src.speed)
     fn = next(n for n in tree.body if isinstance(n, ast.FunctionDef))
     env: dict[str, Any] = dict(args)
@@ -128,6 +133,9 @@ def _compose(ctx: _Ctx, args: dict[str, Any], root: str) -> Any:
     helpers = {"envelope_radicand": ctx.src.radicand, "envelope_select": ctx.src.select}
 
     def value(node: ast.expr) -> Any:
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "exact" \
+                and len(node.args) == 1 and not node.keywords:
+            return value(node.args[0])  # the exact rational of a float: the identity on the reals
         if isinstance(node, ast.Name):
             if node.id in env:
                 return env[node.id]

@@ -176,7 +176,7 @@ class Variant:
 
 VARIANTS: tuple[Variant, ...] = (
     Variant("no_latency_term", "the envelope without the latency frame (as if the command acted at once)",
-            (("radicand", "pending = v * dt + _HALF * a_max * dt * dt", "pending = 0 * dt"),
+            (("radicand", "pending = v * dt + a_max * dt * dt / 2", "pending = 0 * dt"),
              ("radicand", "v_end = v + a_max * dt", "v_end = v"))),
     Variant("leader_brakes_less", "B_lead < b_ego allowed (leader braking bound below the ego's)",
             (("domain", "B_lead >= b_phys", "B_lead > 0"),)),
@@ -188,5 +188,6 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("no_quantum_term", "the invariant without the b·dt²/8 term of the speed-command stop",
             (("committed", "4 * B_lead * w * w + quantum", "4 * B_lead * w * w"),)),
     Variant("select_trusts_sqrt", "the envelope returns root − b·dt/2 without the exact admissibility test",
-            (("select", "if B_lead * (c + half_brake) * (c + half_brake) <= radicand:", "if True:"),)),
+            (("select", "if exact(B_lead) * (exact(c) + exact_half) * (exact(c) + exact_half) <= radicand:",
+              "if True:"),)),
 )

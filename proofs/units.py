@@ -40,8 +40,8 @@ def dimension_check(formulas: list[Any], dims: dict[str, Dim]) -> str | None:
     """None if every formula is dimensionally consistent, else the first offending subterm.
 
     Variables carry (length, time) exponents; non-zero numerals are dimensionless, 0 takes any dimension;
-    +, −, comparisons and if-then-else need like dimensions, * adds them. A consistent formula keeps its
-    truth value under x → λ^l σ^t x for all λ, σ > 0 (each atom is multiplied by one positive factor).
+    +, −, comparisons and if-then-else need like dimensions, * adds them, / subtracts them. A consistent
+    formula keeps its truth value under x → λ^l σ^t x for all λ, σ > 0 (each atom is multiplied by one positive factor).
     """
     memo: dict[int, Any] = {}
 
@@ -88,6 +88,10 @@ def dimension_check(formulas: list[Any], dims: dict[str, Dim]) -> str | None:
                 res = ch[0]
             elif k == z3.Z3_OP_MUL:
                 res = None if any(c is None for c in ch) else (sum(c[0] for c in ch), sum(c[1] for c in ch))
+            elif k == z3.Z3_OP_DIV:  # a / b: exponents subtract (b scales by a positive factor too)
+                if ch[1] is None:
+                    raise TranslationError(f"division by 0 in {str(e)[:200]}")
+                res = None if ch[0] is None else (ch[0][0] - ch[1][0], ch[0][1] - ch[1][1])
             elif k == z3.Z3_OP_ITE:
                 res = unify(ch[1], ch[2], e)
             else:

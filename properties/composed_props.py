@@ -7,8 +7,11 @@ command dispatched at frame t acts during frame t + 1 as ``envelope.actuator_acc
 latency, braking ``b_phys = envelope_b_ego``), positions follow the exact update with a stop
 (``dynamics.step_distance``); the leader accelerates at any value in ``[−B_lead, a_max]`` chosen by the
 strategy. The ADS commands whatever the strategy says (pulses toward the leader, surges, rams). Property:
-the net gap never drops below the envelope margin, and the state stays in J for the leader at every frame
-(G0); a run that starts outside Φ_safe is not generated (G0's premise).
+the net gap never drops below the envelope margin, and every step keeps J (G0's induction step, about the
+kernel as it runs): from the state the kernel measured at frame t, the exact successor under the command it
+dispatched (rational arithmetic: `_exact_successor`) is in J, judged by `committed_safe` on rationals. The
+loop itself runs in floats, so J is judged of its successor, not of its float state, whose rounding (1e-13)
+is the plant's and not the kernel's. A run that starts outside Φ_safe is not generated (G0's premise).
 Deterministic: all choices come from hypothesis draws.
 """
 
@@ -16,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 from hypothesis import strategies as st
 
@@ -59,8 +63,6 @@ class LaneLoop:
         for t, (cmd, al) in enumerate(zip(spec.commands, spec.leader_acc, strict=True)):
             gap = xl - x - _LEN
             min_gap = min(min_gap, gap)
-            if not committed_safe(v, gap, vl, u, dt=dt, b_ego=b, B_lead=B, margin=cfg.envelope_margin):
-                j_bad += 1
             wps = [(x + 2.0 + 2.0 * k, 0.0) for k in range(10)]
             frame = Frame(t, EgoState(x, 0.0, 0.0, v, _LEN, 2.1), Trajectory(wps, cmd),
                           Scene(actors=(Actor(1, ActorKind.VEHICLE, xl, 0.0, 0.0, vl, _LEN, 2.1),),
@@ -69,12 +71,39 @@ class LaneLoop:
             mit += d.controller.name == "MITIGATOR"
             imm += d.flags.imminent
             sent = max(float(s) for s in d.trajectory.speeds())
+            a_lead = max(-B, min(al, a_max))
+            if t == 0 and not committed_safe(*map(Fraction, (v, gap, vl, u)), dt=Fraction(dt), b_ego=Fraction(b),
+                                             B_lead=Fraction(B), margin=Fraction(cfg.envelope_margin)):
+                j_bad += 1
+            succ = _exact_successor(v, gap, vl, u, a_lead, sent, dt=dt, b=b, a_max=a_max)
+            if not committed_safe(*succ, dt=Fraction(dt), b_ego=Fraction(b), B_lead=Fraction(B),
+                                  margin=Fraction(cfg.envelope_margin)):
+                j_bad += 1
             # this frame: the pending acceleration acts; the leader's chosen acceleration acts
             v_next, dx = step_distance(v, u, dt, MATH)
-            vl_next, dxl = step_distance(vl, max(-B, min(al, a_max)), dt, MATH)
+            vl_next, dxl = step_distance(vl, a_lead, dt, MATH)
             x, v, xl, vl = x + dx, v_next, xl + dxl, vl_next
             u = actuator_acceleration(v, sent, dt=dt, b_phys=b, a_max=a_max)  # acts during the next frame
         return {"min_gap": min_gap, "j_violations": j_bad, "mitigator_frames": mit, "imminent_frames": imm}
+
+
+def _exact_step(v: Fraction, a: Fraction, dt: Fraction) -> tuple[Fraction, Fraction]:
+    """(v′, distance) of one frame under a constant acceleration with a stop at 0, in exact rationals."""
+    w = v + a * dt
+    if w >= 0:
+        return w, v * dt + a * dt * dt / 2
+    return Fraction(0), v * v / (-2 * a)
+
+
+def _exact_successor(v: float, gap: float, vl: float, u: float, a_lead: float, sent: float, *, dt: float,
+                     b: float, a_max: float) -> tuple[Fraction, Fraction, Fraction, Fraction]:
+    """(v′, gap′, v_l′, u′) one frame later, exactly: the pending u acts on the ego, a_lead on the leader,
+    and the dispatched command `sent` becomes the next pending acceleration through the actuator."""
+    q = Fraction
+    v1, d = _exact_step(q(v), q(u), q(dt))
+    vl1, dl = _exact_step(q(vl), q(a_lead), q(dt))
+    u1 = min(max((q(sent) - v1) / q(dt), -q(b)), q(a_max))
+    return v1, q(gap) + dl - d, vl1, u1
 
 
 @st.composite

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import random
+from fractions import Fraction
 from typing import Any
 
 import pytest
@@ -139,9 +140,9 @@ def test_envelope_closed_form_and_admissibility() -> None:
             + prm.b_ego / prm.B_lead * vl * vl
         closed = max(0.0, math.sqrt(room) - prm.b_ego * prm.dt / 2) if room > 0 else 0.0
         assert math.isclose(e, closed, rel_tol=1e-8, abs_tol=1e-8)  # ≤ 1e-9·(1 + e) rounding step-back
-        if e > 0:  # the exact test of envelope_select holds in floats
-            N = envelope_radicand(v, gap, vl, **kw)
-            assert prm.B_lead * (e + prm.b_ego * prm.dt / 2) ** 2 <= N
+        if e > 0:  # the test of envelope_select holds exactly, on the rationals of the float inputs
+            N = envelope_radicand(*map(Fraction, (v, gap, vl)), **{k: Fraction(x) for k, x in kw.items()})
+            assert Fraction(prm.B_lead) * (Fraction(e) + Fraction(prm.b_ego) * Fraction(prm.dt) / 2) ** 2 <= N
         assert envelope_speed(v, gap + 1.0, vl, **kw) >= e
 
 

@@ -170,6 +170,43 @@ def test_G0_adversarial_ads_never_takes_the_state_out_of_J(spec: LaneRun) -> Non
     assert r["min_gap"] >= CFG.envelope_margin - 1e-9, r
 
 
+def _float_boundary_run() -> LaneRun:
+    """Found by the adversarial property (hypothesis, 2026-12-18): a pulsing ADS behind a leader braking
+    to a stop; from frame 25 the mitigator dispatches exactly the envelope, whose float admissibility test
+    passed where the exact one failed: the state left J by 1e-12 (in J's scaled units) on 8 frames."""
+    leader = [-8.0, -8.0, 2.9375, 0.0, -8.0, -8.0, -8.0, -8.0, -2.494503912782238, -8.0, -8.0, 0.0, -8.0, 1.0,
+              -8.0, 2.0, -8.0, -8.0, -8.0, -8.0, -8.0, -8.0, -8.0, 1.0] + [-8.0] * 76
+    return LaneRun(22.375, 36.5275390625, 5.25, [15.9375 if t % 5 < 3 else 0.0 for t in range(100)], leader)
+
+
+def test_G0_Fc_the_envelope_at_its_boundary_keeps_J_exactly() -> None:
+    """F-c float soundness: the envelope's admissibility test is exact (rationals), so dispatching the
+    envelope itself keeps J exactly from the measured state (the float test let it out by 1e-12)."""
+    r = LaneLoop(CFG).run(_float_boundary_run())
+    assert r["mitigator_frames"] > 50 and r["j_violations"] == 0, r
+    assert r["min_gap"] >= CFG.envelope_margin, r
+
+
+def test_Fc_envelope_admissibility_is_exact_at_random_boundaries() -> None:
+    """Every envelope passes the exact test B·(c + b·dt/2)² ≤ N on rationals, N from the float inputs."""
+    from fractions import Fraction as Q
+
+    from argus_kernel.envelope import envelope_radicand, envelope_speed
+
+    rng = np.random.default_rng(7)
+    p = {"dt": CFG.dt, "b_ego": CFG.envelope_b_ego, "B_lead": CFG.envelope_B_lead, "a_max": CFG.envelope_a_max,
+         "margin": CFG.envelope_margin}
+    positive = 0
+    for v, gap, vl in rng.uniform([0, 0, 0], [40, 200, 40], size=(3000, 3)).tolist():
+        c = envelope_speed(v, gap, vl, **p)
+        assert c >= 0.0
+        if c > 0:
+            positive += 1
+            n = envelope_radicand(Q(v), Q(gap), Q(vl), **{k: Q(x) for k, x in p.items()})
+            assert Q(p["B_lead"]) * (Q(c) + Q(p["b_ego"]) * Q(p["dt"]) / 2) ** 2 <= n
+    assert positive > 2000
+
+
 # --- assumption monitors ---------------------------------------------------------------------------------
 
 def _ids(d: object) -> list[str]:
