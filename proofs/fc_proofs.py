@@ -11,7 +11,8 @@
   multistart worst-case leader braking over 3 s finds a rear-end collision from inside Φ_safe; replayed
   in floats through the shipped `idm_acceleration` / `step_distance`, then in outward-rounded rational
   interval arithmetic through the same functions, and the collision is shown unavoidable in z3.
-* ``F-c.envelope-idm`` (PROVED): min(IDM, envelope) is a command in [0, envelope], so F-c.envelope
+* ``F-c.envelope-idm`` (PROVED): the shipped `HazardMitigator.speed`, translated from its source
+  (`proofs.mitigator_speed`), dispatches a command in [0, envelope] for every leader, so F-c.envelope
   applies; the same NLP search is the (consistent) numerical evidence.
 * ``F-c.no-stall`` (PROVED, z3 over `idm_acceleration` executed on z3 terms): from a speed ≤ ε with every
   leader at a net gap ≥ `S_GO` (derived: s0/√(1 − ε/(a·dt)), rounded up) or a free road, the command
@@ -86,6 +87,9 @@ from argus_kernel.proofs.idm_z3 import _solve as _solve
 from argus_kernel.proofs.idm_z3 import _z3_ops as _z3_ops
 from argus_kernel.proofs.idm_z3 import paper_idm as paper_idm
 from argus_kernel.proofs.idm_z3 import prove_no_stall as prove_no_stall
+from argus_kernel.proofs.mitigator_speed import MAX_LEADERS as SPEED_MAX_LEADERS
+from argus_kernel.proofs.mitigator_speed import VARIANTS as SPEED_VARIANTS
+from argus_kernel.proofs.mitigator_speed import prove_speed
 from argus_kernel.proofs.units import ACC as ACC
 from argus_kernel.proofs.units import LEN as LEN
 from argus_kernel.proofs.units import TIME as TIME
@@ -94,6 +98,7 @@ from argus_kernel.proofs.units import Dim as Dim
 from argus_kernel.proofs.units import dimension_check as dimension_check
 from argus_kernel.proofs.units import numeral as numeral
 
+from argus_kernel import envelope as envelope_module
 from argus_kernel.config import IDM_GAP_KINDS, KernelConfig
 from argus_kernel.dynamics import MATH, step_distance
 from argus_kernel.envelope import EnvelopeParams, restart_gap
@@ -156,7 +161,10 @@ def _claim_envelope(keep_smt2: bool, progress: Progress) -> ClaimResult:
     main = prove_envelope(keep_smt2=keep_smt2, queries=queries)
     witness, wmodel = _run(_witness_query(shipped_sources()), queries, keep_smt2)
     runtime = ENVELOPE.envelope(10.0, 20.0, 8.0)
-    agrees = wmodel is not None and abs(wmodel["envelope"] - runtime) < 1e-9
+    # the runtime's float envelope is never above the exact one (its admissibility test is exact) and at
+    # most the declared step back (envelope._SLACK, relative) below it
+    below = 2 * envelope_module._SLACK * (1 + runtime) + 1e-12
+    agrees = wmodel is not None and -below <= runtime - wmodel["envelope"] <= 1e-12
     cross = plant_cross_check()
     cexs: list[dict[str, Any]] = []
     details = [f"{k}: {v}" for k, v in main["results"].items()]
@@ -293,11 +301,15 @@ def _claim_envelope_idm(envelope_claim: ClaimResult, raw_claim: ClaimResult, kee
                         progress: Progress) -> ClaimResult:
     t0 = time.perf_counter()
     queries: list[SmtQuery] = []
-    # the clamp is a command in [0, envelope] for any IDM value
-    c_idm, e = z3.Reals("c_idm envelope")
-    clamp = z3.If(z3.If(c_idm >= 0, c_idm, 0) <= e, z3.If(c_idm >= 0, c_idm, 0), e)
-    res, _m = _solve("F-c.envelope-idm: 0 ≤ min(max(0, c_IDM), envelope) ≤ envelope", [
-        e >= 0, z3.Not(z3.And(clamp >= 0, clamp <= e))], queries, keep_smt2)
+    # the shipped HazardMitigator.speed dispatches a command in [0, envelope] for every leader (its source,
+    # translated; any IDM value), and each wrong variant of it is refuted
+    speed = prove_speed(keep_smt2=keep_smt2, queries=queries)
+    res = "unsat" if speed["proved"] else "sat"
+    speed_variants = []
+    for var in SPEED_VARIANTS:
+        r = prove_speed(var.source(), queries=queries, keep_smt2=keep_smt2,
+                        prefix=f"F-c.envelope-idm[{var.name}]")
+        speed_variants.append((var, not r["proved"] and r["counterexample"] is not None, r["counterexample"]))
     runs = []
     for v0, speeds in ((V0_CEX, (1.0, 0.75, 0.5)), (0.72 * 8.33, (1.0, 0.5))):
         if progress:
@@ -309,26 +321,40 @@ def _claim_envelope_idm(envelope_claim: ClaimResult, raw_claim: ClaimResult, kee
     min_gap = min(r["min_gap"] for r in runs)
     consistent = min_gap >= ENVELOPE.margin - 1e-9
     variant_rejected = raw_claim.status == "REFUTED"  # the wrong variant "no clamp" is the raw IDM
-    ok = envelope_claim.status == "PROVED" and res == "unsat" and consistent and variant_rejected
+    variants_ok = all(rejected for _v, rejected, _c in speed_variants)
+    ok = envelope_claim.status == "PROVED" and speed["proved"] and consistent and variant_rejected and variants_ok
     status: Status = "PROVED" if ok else ("REFUTED" if not consistent else "UNKNOWN")
     return ClaimResult(
         id="F-c.envelope-idm",
-        statement="The mitigator with the envelope clamp, min(IDM speed, envelope_speed), keeps Φ_safe's "
-                  "invariant and the gap ≥ margin for every leader braking ≤ B_lead, from any state in Φ_safe.",
+        statement="The mitigator's speed as shipped (HazardMitigator.speed: the IDM speed clamped by "
+                  "envelope_speed) keeps Φ_safe's invariant and the gap ≥ margin for every leader braking ≤ B_lead, "
+                  "from any state in Φ_safe.",
         status=status, expected="PROVED", seconds=time.perf_counter() - t0,
-        bound="as F-c.envelope (every frame, every state, the stated bounds); NLP evidence over 3 s",
+        bound=f"as F-c.envelope (every frame, every state, the stated bounds), 0 … {SPEED_MAX_LEADERS} leaders; NLP "
+              "evidence over 3 s",
         assumptions=_assumptions(),
-        method="PROVED as a corollary of F-c.envelope (min(max(0, c_IDM), envelope) ∈ [0, envelope], z3 "
-               f"{res}); EVIDENCED numerically by the same IPOPT worst-case search (pending acceleration a_max, "
-               "initial states 1 mm inside Φ_safe)",
+        method="PROVED from F-c.envelope and z3 over the translated source of HazardMitigator.speed "
+               f"(0 … {SPEED_MAX_LEADERS} leaders, every configuration value symbolic, any IDM value: the "
+               f"dispatched speed is in [0, envelope] for every leader, with the configured bounds or larger "
+               f"ones; {res}); EVIDENCED numerically by the same IPOPT worst-case search (pending acceleration "
+               "a_max, initial states 1 mm inside Φ_safe)",
         details=[f"NLP v0 = {r['v0']:.2f}: {r['starts']} starts, min gap {r['min_gap']:.6f} m (frames 1…"
                  f"{HORIZON}: {r['min_gap_after_start']:.6f} m; margin {ENVELOPE.margin} m), worst start "
                  f"{r['initial_state']}" for r in runs]
+                + [f"{k}: {v}" for k, v in speed["results"].items()]
+                + [f"HazardMitigator.speed premise satisfiable (with an observation of the assumption monitors): "
+                   f"{speed['witness']}"]
+                + [f"wrong variant of HazardMitigator.speed {v.name} ({v.description}): "
+                   + (f"rejected, counterexample {c}" if ok_ else "NOT rejected") for v, ok_, c in speed_variants]
                 + ["non-vacuity: the premise (a state in Φ_safe) is satisfiable (the NLP starts); the wrong "
                    "variant without the clamp (the raw IDM) is " + ("rejected by the F-c.raw-idm counterexample"
                                                                     if variant_rejected else "NOT rejected")],
-        counterexamples=[] if consistent else runs, queries=queries,
-        artifacts=["argus_kernel/envelope.py", "proofs/fc_proofs.py"],
+        counterexamples=([] if consistent else runs) + [
+            {"variant": v.name, "description": v.description, "counterexample": c}
+            for v, rejected, c in speed_variants if rejected],
+        queries=queries,
+        artifacts=["argus_kernel/envelope.py", "argus_kernel/mitigator.py", "proofs/fc_proofs.py",
+                   "proofs/mitigator_speed.py"],
     )
 
 

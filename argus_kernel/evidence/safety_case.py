@@ -109,7 +109,8 @@ ROOT = Node("G-top", "Goal", "While ADS + Argus drive, the state stays in Φ_saf
             Node("S-c", "Strategy", "Prove the braking envelope once (casadi symbols through the runtime "
                  "code) and the dispatched speed min(IDM, envelope) against it.", children=(
                 _sol("Sn-c1", "Envelope keeps J (hence Φ_safe) invariant.", "F-c.envelope"),
-                _sol("Sn-c2", "min(IDM, envelope) inherits it.", "F-c.envelope-idm"),
+                _sol("Sn-c2", "HazardMitigator.speed as shipped (its source) dispatches in [0, envelope]: it "
+                     "inherits it.", "F-c.envelope-idm"),
                 _sol("Sn-c3", "No stall while the leader moves away / with the restart gap.", "F-c.no-stall"),
                 _sol("Sn-c4", "Counter-evidence kept: raw IDM rear-ends; a static leader stalls.", "F-c.raw-idm",
                      "F-c.static-leader-stall"),
