@@ -33,7 +33,7 @@ class CLIError(Exception):
 
 
 #: The extra that provides each optional third-party package a command needs (pyproject.toml).
-_EXTRA_OF = {"z3": "verify", "casadi": "verify", "hypothesis": "verify", "matplotlib": "sim", "tqdm": "sim",
+_EXTRA_OF = {"z3": "verify", "casadi": "verify", "hypothesis": "verify", "cvc5": "verify", "matplotlib": "sim", "tqdm": "sim",
              "markdown": "evidence", "jsonschema": "evidence", "pytest": "evidence", "shapely": "test"}
 
 
@@ -69,7 +69,7 @@ def _verify(args: argparse.Namespace) -> int:
         except ValueError as err:
             raise CLIError(str(err)) from None
     t0 = time.perf_counter()
-    results = run_all(progress=_progress(args.quiet), only=only)
+    results = run_all(progress=_progress(args.quiet), only=only, recheck=not args.no_recheck)
     if args.claim:
         results = [r for r in results if any(claim_selects(sel, r.id) for sel in args.claim)]
         if not results:
@@ -215,6 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only these claims: ids (G9, F-c.envelope) or families (F-c); F-d also runs G1")
     v.add_argument("--assumptions", action="store_true",
                    help="also list every claim's assumptions and what it does not cover")
+    v.add_argument("--no-recheck", action="store_true",
+                   help="skip the independent re-check of every SMT query by cvc5 (docs/proofs.md)")
     v.set_defaults(func=_verify)
     r = sub.add_parser("replay", help="re-execute an audit log: sealed, unsealed, torn, tampered, wrong key or "
                        "wrong version (docs/kernel.md)")

@@ -32,6 +32,7 @@ class SmtQuery:
     result: str  # "unsat" | "sat" | "unknown"
     seconds: float
     smt2: str = ""
+    second: str = ""  # the independent re-check's answer (cvc5, `proofs.recheck`), "" if not re-checked
 
 
 @dataclass

@@ -74,14 +74,26 @@ def providers_for(selectors: list[str]) -> list[str]:
 
 
 def run_all(*, keep_smt2: bool = False, progress: Callable[[str], None] | None = None,
-            only: list[str] | None = None) -> list[ClaimResult]:
-    """Every claim (``only``: the providers of these names, in report order)."""
+            only: list[str] | None = None, recheck: bool = False) -> list[ClaimResult]:
+    """Every claim (``only``: the providers of these names, in report order). With ``recheck``, every
+    query's SMT-LIB text is kept and re-checked by cvc5 (`proofs.recheck`); a disagreement makes its claim
+    UNKNOWN."""
     results: list[ClaimResult] = []
+    keep = keep_smt2 or recheck
     for _name, fn in providers():
         if only is not None and _name not in only:
             continue
         if "previous" in inspect.signature(fn).parameters:
-            results += fn(keep_smt2=keep_smt2, progress=progress, previous=list(results))
+            results += fn(keep_smt2=keep, progress=progress, previous=list(results))
         else:
-            results += fn(keep_smt2=keep_smt2, progress=progress)
+            results += fn(keep_smt2=keep, progress=progress)
+    if recheck:
+        from argus_kernel.proofs import recheck as second
+
+        items = [(r.id, q.name, q.result, q.smt2) for r in results for q in r.queries]
+        second.apply(results, second.recheck(items, progress=progress))
+        if not keep_smt2:
+            for r in results:
+                for q in r.queries:
+                    q.smt2 = ""
     return results

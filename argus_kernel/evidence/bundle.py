@@ -129,6 +129,11 @@ def _run_claims(opts: EvidenceOptions, say: Callable[[str], None]) -> list[Any]:
             results += fn(keep_smt2=True, progress=say, previous=list(results))
         else:
             results += fn(keep_smt2=True, progress=say)
+    from argus_kernel.proofs import recheck
+
+    say("claims: independent re-check of every SMT-LIB file by cvc5")
+    items = [(r.id, q.name, q.result, q.smt2) for r in results for q in r.queries]
+    recheck.apply(results, recheck.recheck(items, progress=say))
     return results
 
 
@@ -155,12 +160,14 @@ def _write_smt2(results: list[Any], out: Path, solver: str) -> dict[str, list[di
     for res in results:
         rows: list[dict[str, Any]] = []
         for k, q in enumerate(res.queries):
-            row: dict[str, Any] = {"name": q.name, "result": q.result, "timings": {"seconds": q.seconds}}
+            row: dict[str, Any] = {"name": q.name, "result": q.result, "cvc5": q.second or None,
+                                   "timings": {"seconds": q.seconds}}
             if q.smt2:
                 rel = Path("smt2") / _slug(res.id, 32) / f"{k:03d}-{_slug(q.name)}.smt2"
                 path = out / rel
                 path.parent.mkdir(parents=True, exist_ok=True)
                 header = (f"; claim: {res.id}\n; query: {q.name}\n; result: {q.result}\n; solver: z3 {solver}\n"
+                          f"; re-check: cvc5 answered {q.second or 'nothing (not re-checked)'}\n"
                           f"; replay: z3 {rel.name}  (expect '{q.result}')\n")
                 body = canonical_smt2(q.smt2)
                 path.write_text(header + body + ("" if body.endswith("\n") else "\n"), encoding="utf-8")
