@@ -33,7 +33,8 @@ class CLIError(Exception):
 
 
 #: The extra that provides each optional third-party package a command needs (pyproject.toml).
-_EXTRA_OF = {"z3": "verify", "casadi": "verify", "hypothesis": "verify", "cvc5": "verify", "matplotlib": "sim", "tqdm": "sim",
+_EXTRA_OF = {"z3": "verify", "cvc5": "verify", "casadi": "verify", "hypothesis": "verify",
+             "matplotlib": "sim", "tqdm": "sim",
              "markdown": "evidence", "jsonschema": "evidence", "pytest": "evidence", "shapely": "test"}
 
 

@@ -30,9 +30,11 @@ class GateCode:
     domain_src: str = ""  # gate_domain.gate_domain_violation ("" = the shipped one)
 
     def init(self) -> str:
+        """The source of `TakeoverGate.__init__` under proof."""
         return self.init_src or method_source(TakeoverGate.__init__)
 
     def domain(self) -> str:
+        """The source of `gate_domain_violation` under proof."""
         return self.domain_src or method_source(gate_domain_violation)
 
 

@@ -55,6 +55,7 @@ class SpeedVariant:
     edits: tuple[tuple[str, str], ...]
 
     def source(self) -> str:
+        """The shipped source of `HazardMitigator.speed` with the edits applied."""
         src = method_source(HazardMitigator.speed)
         for old, new in self.edits:
             if src.count(old) != 1:
